@@ -1,0 +1,22 @@
+#pragma once
+// Relative accuracy (the paper's Table 4): nearest-neighbour (k=1) distances from an aligned sweep
+// to a fixed cloud.
+#include <Eigen/Core>
+#include <vector>
+
+#include "wearmap/preprocess/kdtree.hpp"
+
+namespace wearmap {
+
+struct CloudDistanceStats {
+  size_t points = 0;
+  double rmse_m = 0.0;         // over all points (the paper's measure)
+  double inlier_rmse_m = 0.0;  // over points with distance <= max_correspondence_m
+  double fitness = 0.0;        // fraction of points with distance <= max_correspondence_m
+  double mean_m = 0.0;
+};
+
+CloudDistanceStats nn_distance_stats(const std::vector<Eigen::Vector3d>& aligned, const KdTree& fixed,
+                                     double max_correspondence_m, int num_threads = 1);
+
+}  // namespace wearmap

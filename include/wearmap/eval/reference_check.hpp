@@ -1,0 +1,39 @@
+#pragma once
+// Absolute accuracy (the paper's Table 5): fit a plane to the map points inside each of the two
+// boxes of a reference distance and compare the plane-to-plane distance with the reference value.
+#include <string>
+#include <vector>
+
+#include "wearmap/core/point_cloud.hpp"
+#include "wearmap/io/dataset.hpp"
+
+namespace wearmap {
+
+struct PlaneFit {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  double rms_m = 0.0;  // point-to-plane RMS (the wall's thickness in the map)
+  size_t points = 0;
+  bool ok = false;     // enough points (>= 3) and a clear plane
+};
+// Robust fit: PCA, then a few rounds dropping points beyond 3 sigma.
+PlaneFit fit_plane(const std::vector<Eigen::Vector3d>& points);
+
+struct ReferenceCheck {
+  std::string name;
+  double reference_m = 0.0;
+  double measured_m = 0.0;  // distance between the two planes (mean of centroid-to-plane both ways)
+  double error_m = 0.0;     // measured - reference
+  PlaneFit a, b;
+  bool ok = false;          // both planes fitted
+};
+
+struct ReferenceSummary {
+  std::vector<ReferenceCheck> checks;
+  double rmse_m = 0.0;      // over the ok checks
+  double max_abs_m = 0.0;
+  size_t ok_count = 0;
+};
+ReferenceSummary check_reference(const PointCloud& map_world, const std::vector<ReferenceDistance>& refs);
+
+}  // namespace wearmap

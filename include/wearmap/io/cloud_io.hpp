@@ -1,0 +1,46 @@
+#pragma once
+// Reading and writing point-cloud files, format chosen by extension:
+// .pcd (PCL: ascii / binary / binary_compressed), .ply (ascii / binary_little_endian),
+// .las (1.4, point format 6/7), .bin (KITTI float32 x y z intensity), .csv / .xyz / .txt (text).
+// Non-finite points are dropped on read and counted in ReadStats.
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wearmap/core/point_cloud.hpp"
+
+namespace wearmap {
+
+struct FieldInfo {
+  std::string name;
+  std::string type;  // e.g. "F4", "U2" (PCD's TYPE+SIZE), "double"
+  int count = 1;
+};
+
+struct ReadStats {
+  std::string format;            // "pcd", "ply", "las", "kitti", "csv"
+  std::string encoding;          // "ascii", "binary", "binary_compressed", "binary_little_endian", ...
+  size_t points_in_file = 0;     // as declared / found in the file
+  size_t dropped_nonfinite = 0;  // NaN/Inf points dropped on read
+  size_t width = 0, height = 1;  // PCD organization
+  std::vector<FieldInfo> fields; // fields as the file declares them
+};
+
+struct WriteOptions {
+  std::string encoding;  // "" = format default: pcd binary, ply binary_little_endian
+  // LAS: coordinates are stored as integers X = (x - offset) / scale. Default offset: the cloud's
+  // minimum rounded down to a whole metre, so UTM-sized coordinates keep millimetres.
+  std::optional<Eigen::Vector3d> las_offset;
+  double las_scale_m = 0.001;
+  int las_point_format = 6;  // 6 or 7 (7 adds RGB)
+};
+
+PointCloud read_cloud(const std::filesystem::path& path, ReadStats* stats = nullptr);
+void write_cloud(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options = {});
+
+// "pcd", "ply", "las", "kitti", "csv" from the extension; throws usage_error for unknown ones.
+std::string format_from_extension(const std::filesystem::path& path);
+
+}  // namespace wearmap

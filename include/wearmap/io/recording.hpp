@@ -1,0 +1,52 @@
+#pragma once
+// Any input wearmap can georeference, opened as one sweep stream per LiDAR plus IMU and truth:
+// a dataset folder (DATASET.md), a plain folder of PCD sweeps, a VLP-16 pcap, or a ROS1 bag.
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wearmap/core/point_cloud.hpp"
+#include "wearmap/core/trajectory.hpp"
+#include "wearmap/io/dataset.hpp"
+
+namespace wearmap {
+
+struct Sweep {
+  size_t index = 0;    // 0-based sweep number within its stream
+  double t = 0.0;      // timestamp of the sweep's first point, seconds
+  PointCloud cloud;    // sensor frame; cloud.time = seconds from t (when the source has times)
+  std::string source;  // file (and packet / message) it came from, for error messages
+};
+
+class SweepStream {
+ public:
+  virtual ~SweepStream() = default;
+  // Reads the next sweep; false at the end. Throws wearmap::Error on bad data.
+  virtual bool next(Sweep& out) = 0;
+  virtual size_t size_hint() const { return 0; }  // number of sweeps when known, else 0
+};
+
+struct RecordingOptions {
+  std::optional<std::filesystem::path> rig_path;  // overrides / supplies rig.yaml
+  std::optional<std::filesystem::path> imu_path;  // imu.csv for a pcap
+  std::string lidar_topic, imu_topic;             // bag topics (auto when unique)
+  int pcap_port = 2368;
+  double split_azimuth_deg = 0.0;  // pcap: a sweep starts when the azimuth crosses this
+  std::string return_mode = "strongest";  // pcap dual-return data: strongest | last | dual
+};
+
+struct Recording {
+  std::string kind;  // "dataset", "pcd-folder", "pcap", "bag"
+  std::filesystem::path source;
+  Rig rig;
+  std::vector<std::unique_ptr<SweepStream>> lidars;  // same order as rig.lidars (missing dirs skipped)
+  std::vector<ImuSample> imu;                        // empty when none
+  std::optional<Trajectory> groundtruth;             // T_world_body
+  std::vector<ReferenceDistance> reference;
+};
+
+Recording open_recording(const std::filesystem::path& input, const RecordingOptions& options = {});
+
+}  // namespace wearmap

@@ -1,0 +1,24 @@
+#pragma once
+// Per-sweep filters: voxel-grid downsampling, range / box crops, rigid transforms.
+#include <Eigen/Geometry>
+
+#include "wearmap/core/point_cloud.hpp"
+
+namespace wearmap {
+
+// Centroid per cubic voxel of edge voxel_m (hash-based, parallel over num_threads). Attributes:
+// intensity and time averaged, ring and sweep of the first point of the voxel, extras averaged.
+// The output order is deterministic (independent of num_threads).
+PointCloud voxel_downsample(const PointCloud& cloud, double voxel_m, int num_threads = 1);
+
+// Keeps points whose distance from the origin is in [min_m, max_m].
+PointCloud crop_range(const PointCloud& cloud, double min_m, double max_m);
+// Keeps the points inside (keep_inside) or outside the box.
+PointCloud crop_box(const PointCloud& cloud, const Eigen::AlignedBox3d& box, bool keep_inside = true);
+// Drops points with a non-finite coordinate; returns how many were dropped through `dropped`.
+PointCloud remove_nonfinite(const PointCloud& cloud, size_t* dropped = nullptr);
+
+PointCloud transformed(const PointCloud& cloud, const Eigen::Isometry3d& T_dst_src);
+void transform_in_place(PointCloud& cloud, const Eigen::Isometry3d& T_dst_src);
+
+}  // namespace wearmap

@@ -1,0 +1,60 @@
+#pragma once
+// Settings and results of one registration (NDT or the ICP baselines). Plain structs with units.
+// Tangent order of every 6-vector and 6x6 Hessian in wearmap: [rotation (rad), translation (m)].
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace wearmap {
+
+enum class RegistrationMethod { Ndt, Icp, PointToPlane };
+RegistrationMethod method_from_string(const std::string& name);  // "ndt", "icp", "point-to-plane"
+std::string to_string(RegistrationMethod method);
+
+// A prior on the rotation of T_target_source (e.g. from the IMU): roll/pitch from gravity are
+// trusted, indoor magnetic heading is doubtful, hence separate standard deviations.
+struct RotationPrior {
+  bool enabled = false;
+  Eigen::Matrix3d R_target_source = Eigen::Matrix3d::Identity();
+  double roll_pitch_stddev_rad = 0.0035;                             // ~0.2 deg
+  double yaw_stddev_rad = std::numeric_limits<double>::infinity();  // inf = no yaw prior
+  bool fix_roll_pitch = false;  // 4-DoF solve (x, y, z, yaw) with roll/pitch held at the prior's
+};
+
+struct RegistrationSettings {
+  RegistrationMethod method = RegistrationMethod::Ndt;
+  // NDT target
+  double resolution_m = 1.0;      // voxel edge of the Gaussians
+  int min_points_per_voxel = 5;   // voxels with fewer points carry no Gaussian
+  double eigen_clamp_ratio = 1e-2;  // smallest eigenvalues raised to ratio * largest (Magnusson 2009)
+  int neighbors = 7;              // voxels searched per point: 1 (own), 7 (+faces), 27 (+all)
+  double outlier_ratio = 0.55;    // Magnusson's c1/c2 mixture, sets d1, d2
+  std::vector<double> coarse_resolutions_m;  // multi-resolution: solved first, coarse to fine
+  // ICP baselines
+  double max_correspondence_m = 1.0;
+  int normal_neighbors = 10;      // point-to-plane: k for target normals
+  // Optimizer and termination: stop when the step is below BOTH thresholds.
+  int max_iterations = 40;
+  double translation_eps_m = 1e-4;
+  double rotation_eps_rad = 1e-5;
+  int num_threads = 1;
+  RotationPrior prior;
+};
+
+struct RegistrationResult {
+  Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
+  int iterations = 0;
+  bool converged = false;  // true only if the step criteria were met before max_iterations
+  double score = 0.0;      // NDT: -sum of the point scores (lower is better); ICP: sum of squared errors
+  double score_per_point = 0.0;
+  size_t num_points = 0;           // source points used
+  size_t num_correspondences = 0;  // points with at least one Gaussian / neighbour in range
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();  // at the solution
+  double min_eigenvalue = 0.0;     // of H (health: degenerate geometry when small)
+  double condition_number = 0.0;   // largest / smallest |eigenvalue| of H
+  double time_ms = 0.0;            // the alignment alone
+};
+
+}  // namespace wearmap

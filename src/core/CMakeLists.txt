@@ -1,0 +1,1 @@
+wearmap_part(core PRIVATE TBB::tbb)

@@ -1,0 +1,10 @@
+wearmap_part(io PUBLIC wearmap_core PRIVATE yaml-cpp TBB::tbb)
+if(WEARMAP_WITH_ROS)
+  # rosbag_storage's CMake config runs Python through pluginlib: pass -DPython3_EXECUTABLE=/usr/bin/python3.
+  find_package(rosbag_storage REQUIRED)
+  find_package(sensor_msgs REQUIRED)
+  target_include_directories(wearmap_io SYSTEM PRIVATE ${rosbag_storage_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS})
+  target_link_libraries(wearmap_io PRIVATE ${rosbag_storage_LIBRARIES} ${sensor_msgs_LIBRARIES})
+  target_compile_definitions(wearmap_io PUBLIC WEARMAP_WITH_ROS=1)
+endif()
+target_link_libraries(wearmap_io PRIVATE PkgConfig::PCAP)
