@@ -3,6 +3,7 @@
 // a dataset folder (DATASET.md), a plain folder of PCD sweeps, a VLP-16 pcap, or a ROS1 bag.
 #include <filesystem>
 #include <memory>
+#include <iosfwd>
 #include <optional>
 #include <string>
 #include <vector>
@@ -49,4 +50,10 @@ struct Recording {
 
 Recording open_recording(const std::filesystem::path& input, const RecordingOptions& options = {});
 
+}  // namespace wearmap
+
+namespace wearmap {
+// `wearmap info` for recordings: describes a .pcap (packets, sweeps, rate, return mode) or a .bag
+// (topics, types, counts, durations). Returns false when the path is not such a recording.
+bool describe_recording(const std::filesystem::path& input, std::ostream& out);
 }  // namespace wearmap
