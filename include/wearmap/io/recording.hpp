@@ -46,6 +46,7 @@ struct Recording {
   std::vector<ImuSample> imu;                        // empty when none
   std::optional<Trajectory> groundtruth;             // T_world_body
   std::vector<ReferenceDistance> reference;
+  std::vector<std::string> warnings;  // counted skips and fallbacks the caller should print
 };
 
 Recording open_recording(const std::filesystem::path& input, const RecordingOptions& options = {});

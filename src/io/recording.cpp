@@ -1,0 +1,126 @@
+// open_recording(): dataset folders (DATASET.md) and plain sweep folders here; pcap and bag inputs
+// in recording_pcap.cpp / recording_bag.cpp.
+#include "wearmap/io/recording.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "recording_internal.hpp"
+#include "wearmap/core/error.hpp"
+#include "wearmap/io/cloud_io.hpp"
+#include "wearmap/io/tum.hpp"
+
+namespace wearmap {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string lower_ext(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+  return e;
+}
+
+// Streams the sweep files of one lidar folder; times from times.txt, else index / rate.
+class FolderSweepStream : public SweepStream {
+ public:
+  FolderSweepStream(const fs::path& dir, double rate_hz) : files_(list_sweep_files(dir)) {
+    const fs::path times = dir / "times.txt";
+    if (fs::exists(times)) {
+      times_ = read_times(times);
+      if (times_.size() != files_.size())
+        throw Error(times.string(), "has " + std::to_string(times_.size()) + " timestamps for " +
+                                        std::to_string(files_.size()) + " sweep files");
+    } else {
+      for (size_t k = 0; k < files_.size(); ++k) times_.push_back(static_cast<double>(k) / rate_hz);
+    }
+  }
+  bool next(Sweep& out) override {
+    if (next_ >= files_.size()) return false;
+    out.index = next_;
+    out.t = times_[next_];
+    out.source = files_[next_].string();
+    out.cloud = read_cloud(files_[next_]);
+    ++next_;
+    return true;
+  }
+  size_t size_hint() const override { return files_.size(); }
+
+ private:
+  std::vector<fs::path> files_;
+  std::vector<double> times_;
+  size_t next_ = 0;
+};
+
+Recording open_folder(const fs::path& dir, const RecordingOptions& options) {
+  Recording rec;
+  rec.source = dir;
+  const fs::path rig_file = options.rig_path ? *options.rig_path : dir / "rig.yaml";
+  const bool has_rig = options.rig_path || fs::exists(rig_file);
+  const bool is_dataset = has_rig || fs::is_directory(dir / "lidar");
+  rec.kind = is_dataset ? "dataset" : "pcd-folder";
+  rec.rig = has_rig ? read_rig(rig_file) : default_rig();
+  if (!is_dataset) rec.rig.lidars.front().dir = ".";
+  Rig kept = rec.rig;
+  kept.lidars.clear();
+  for (size_t i = 0; i < rec.rig.lidars.size(); ++i) {
+    const LidarConfig& l = rec.rig.lidars[i];
+    const fs::path ldir = dir / l.dir;
+    if (!fs::is_directory(ldir)) {
+      if (i == 0) throw Error(ldir.string(), "lidar folder of '" + l.name + "' not found");
+      rec.warnings.push_back(ldir.string() + ": lidar folder of '" + l.name + "' not found, lidar skipped");
+      continue;
+    }
+    auto stream = std::make_unique<FolderSweepStream>(ldir, l.rate_hz);
+    if (stream->size_hint() == 0) {
+      if (i == 0) throw Error(ldir.string(), "no sweep files (.pcd .ply .bin .las .csv .xyz)");
+      rec.warnings.push_back(ldir.string() + ": no sweep files, lidar skipped");
+      continue;
+    }
+    kept.lidars.push_back(l);
+    rec.lidars.push_back(std::move(stream));
+  }
+  rec.rig = kept;
+  const fs::path imu = options.imu_path ? *options.imu_path : dir / "imu.csv";
+  if (options.imu_path || fs::exists(imu)) rec.imu = read_imu_csv(imu);
+  if (fs::exists(dir / "groundtruth.tum")) rec.groundtruth = read_tum(dir / "groundtruth.tum");
+  if (fs::exists(dir / "reference.yaml")) rec.reference = read_reference(dir / "reference.yaml");
+  return rec;
+}
+
+}  // namespace
+
+Recording open_recording(const fs::path& input, const RecordingOptions& options) {
+  std::error_code ec;
+  if (!fs::exists(input, ec)) throw Error(input.string(), "no such file or directory");
+  if (fs::is_directory(input, ec)) return open_folder(input, options);
+  const std::string ext = lower_ext(input);
+  if (ext == ".pcap" || ext == ".pcapng") return detail::open_pcap_recording(input, options);
+  if (ext == ".bag") {
+#ifdef WEARMAP_WITH_ROS
+    return detail::open_bag_recording(input, options);
+#else
+    throw Error(input.string(), "this wearmap was built without ROS bag support (WEARMAP_WITH_ROS=OFF)");
+#endif
+  }
+  throw Error(input.string(), "not a recording: expected a dataset folder, a folder of sweeps, a .pcap or a .bag");
+}
+
+bool describe_recording(const fs::path& input, std::ostream& out) {
+  const std::string ext = lower_ext(input);
+  if (ext == ".pcap" || ext == ".pcapng") {
+    detail::describe_pcap(input, out);
+    return true;
+  }
+  if (ext == ".bag") {
+#ifdef WEARMAP_WITH_ROS
+    detail::describe_bag(input, out);
+    return true;
+#else
+    throw Error(input.string(), "this wearmap was built without ROS bag support (WEARMAP_WITH_ROS=OFF)");
+#endif
+  }
+  return false;
+}
+
+}  // namespace wearmap
