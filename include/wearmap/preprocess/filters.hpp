@@ -8,12 +8,13 @@ namespace wearmap {
 
 // Centroid per cubic voxel of edge voxel_m (hash-based, parallel over num_threads). Attributes:
 // intensity and time averaged, ring and sweep of the first point of the voxel, extras averaged.
-// The output order is deterministic (independent of num_threads).
+// The output order is deterministic (sorted by voxel x, then y, then z; independent of num_threads).
+// Non-finite points are ignored. voxel_m <= 0 -> usage_error. num_threads <= 0 = all cores.
 PointCloud voxel_downsample(const PointCloud& cloud, double voxel_m, int num_threads = 1);
 
-// Keeps points whose distance from the origin is in [min_m, max_m].
+// Keeps points whose distance from the origin is in [min_m, max_m]; needs 0 <= min_m <= max_m.
 PointCloud crop_range(const PointCloud& cloud, double min_m, double max_m);
-// Keeps the points inside (keep_inside) or outside the box.
+// Keeps the points inside (keep_inside, boundary included) or outside the box; non-finite dropped.
 PointCloud crop_box(const PointCloud& cloud, const Eigen::AlignedBox3d& box, bool keep_inside = true);
 // Drops points with a non-finite coordinate; returns how many were dropped through `dropped`.
 PointCloud remove_nonfinite(const PointCloud& cloud, size_t* dropped = nullptr);

@@ -10,7 +10,7 @@ namespace wearmap {
 
 class KdTree {
  public:
-  explicit KdTree(const std::vector<Eigen::Vector3d>& points);
+  explicit KdTree(const std::vector<Eigen::Vector3d>& points);  // throws on a non-finite point
   ~KdTree();
   KdTree(KdTree&&) noexcept;
   KdTree& operator=(KdTree&&) noexcept;
@@ -21,7 +21,7 @@ class KdTree {
   size_t knn(const Eigen::Vector3d& query, size_t k, size_t* indices, double* sq_distances) const;
   // Closest point; returns false when the tree is empty.
   bool nearest(const Eigen::Vector3d& query, size_t* index, double* sq_distance) const;
-  // All points within radius_m, as (index, squared distance), closest first.
+  // All points with distance < radius_m (strict), as (index, squared distance), closest first.
   std::vector<std::pair<size_t, double>> radius(const Eigen::Vector3d& query, double radius_m) const;
 
  private:

@@ -1,0 +1,145 @@
+// Voxel-grid downsampling: one centroid per occupied voxel.
+//
+// Parallel and deterministic: (1) integer voxel coordinates are packed into a 64-bit key in
+// parallel, (2) the (key, point index) pairs are sorted in parallel, so each voxel becomes one run
+// ordered by point index, (3) every run is reduced independently in index order. The output order
+// (by key) and every sum are therefore independent of num_threads.
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+#include <tbb/task_arena.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include "wearmap/core/error.hpp"
+#include "wearmap/preprocess/filters.hpp"
+
+namespace wearmap {
+namespace {
+
+using Voxel = std::array<int64_t, 3>;
+// 21 bits per axis, voxel coordinates taken relative to the cloud's minimum voxel so georeferenced
+// (UTM-sized) clouds still fit: 2^21 voxels = 209 km at 0.1 m.
+constexpr int64_t kAxisBits = 21;
+constexpr int64_t kAxisRange = int64_t{1} << kAxisBits;
+
+struct Entry {
+  uint64_t key;  // packed voxel (fast path) or rank of the voxel (fallback)
+  size_t index;
+  bool operator<(const Entry& o) const { return key != o.key ? key < o.key : index < o.index; }
+};
+
+template <typename F>
+void run_in_arena(int num_threads, F&& f) {
+  const int n = num_threads > 0 ? num_threads : tbb::info::default_concurrency();
+  tbb::task_arena arena(n);
+  arena.execute(f);
+}
+
+Voxel voxel_of(const Eigen::Vector3d& p, double inv_voxel) {
+  Voxel v;
+  for (int a = 0; a < 3; ++a) v[a] = static_cast<int64_t>(std::floor(p[a] * inv_voxel));
+  return v;
+}
+
+// Entries sorted by (voxel, index) for the finite points.
+std::vector<Entry> sorted_entries(const PointCloud& cloud, double voxel_m, int num_threads) {
+  const double inv = 1.0 / voxel_m;
+  std::vector<size_t> finite;
+  finite.reserve(cloud.size());
+  Voxel lo{INT64_MAX, INT64_MAX, INT64_MAX}, hi{INT64_MIN, INT64_MIN, INT64_MIN};
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d& p = cloud.xyz[i];
+    if (!p.allFinite()) continue;
+    if ((p.cwiseAbs() * inv).maxCoeff() > 1e18)
+      throw usage_error("voxel_downsample", "point " + std::to_string(i) +
+                                                " is too far from the origin for voxel size " +
+                                                std::to_string(voxel_m) + " m");
+    finite.push_back(i);
+    const Voxel v = voxel_of(p, inv);
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
+  }
+  std::vector<Entry> entries(finite.size());
+  if (finite.empty()) return entries;
+  bool fits = true;
+  for (int a = 0; a < 3; ++a) fits = fits && hi[a] - lo[a] < kAxisRange;
+
+  run_in_arena(num_threads, [&] {
+    if (fits) {
+      tbb::parallel_for(size_t{0}, finite.size(), [&](size_t j) {
+        const Voxel v = voxel_of(cloud.xyz[finite[j]], inv);
+        const uint64_t key = (uint64_t(v[0] - lo[0]) << (2 * kAxisBits)) |
+                             (uint64_t(v[1] - lo[1]) << kAxisBits) | uint64_t(v[2] - lo[2]);
+        entries[j] = {key, finite[j]};
+      });
+      tbb::parallel_sort(entries.begin(), entries.end());
+      return;
+    }
+    // Fallback for extents beyond 2^21 voxels per axis: sort by the full voxel coordinates, which
+    // gives the same (lexicographic) order as the packed keys would.
+    std::vector<std::pair<Voxel, size_t>> full(finite.size());
+    tbb::parallel_for(size_t{0}, finite.size(), [&](size_t j) {
+      full[j] = {voxel_of(cloud.xyz[finite[j]], inv), finite[j]};
+    });
+    tbb::parallel_sort(full.begin(), full.end());
+    uint64_t rank = 0;
+    for (size_t j = 0; j < full.size(); ++j) {
+      if (j > 0 && full[j].first != full[j - 1].first) ++rank;
+      entries[j] = {rank, full[j].second};
+    }
+  });
+  return entries;
+}
+
+}  // namespace
+
+PointCloud voxel_downsample(const PointCloud& cloud, double voxel_m, int num_threads) {
+  if (!(voxel_m > 0.0) || !std::isfinite(voxel_m))
+    throw usage_error("voxel_downsample", "voxel size must be > 0 m, got " + std::to_string(voxel_m));
+  cloud.check_consistent();
+  const std::vector<Entry> entries = sorted_entries(cloud, voxel_m, num_threads);
+
+  std::vector<size_t> run_begin;  // start of each voxel's run in entries, plus the end
+  for (size_t j = 0; j < entries.size(); ++j)
+    if (j == 0 || entries[j].key != entries[j - 1].key) run_begin.push_back(j);
+  const size_t m = run_begin.size();
+  run_begin.push_back(entries.size());
+
+  PointCloud out;
+  out.xyz.resize(m);
+  if (cloud.has_intensity()) out.intensity.resize(m);
+  if (cloud.has_ring()) out.ring.resize(m);
+  if (cloud.has_time()) out.time.resize(m);
+  if (cloud.has_sweep()) out.sweep.resize(m);
+  for (const auto& e : cloud.extra) out.extra.push_back({e.name, std::vector<double>(m)});
+
+  run_in_arena(num_threads, [&] {
+    tbb::parallel_for(size_t{0}, m, [&](size_t r) {
+      const size_t b = run_begin[r], e = run_begin[r + 1];
+      const double n = static_cast<double>(e - b);
+      const size_t first = entries[b].index;  // lowest point index of the voxel
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double si = 0.0, st = 0.0;
+      for (size_t j = b; j < e; ++j) {
+        const size_t i = entries[j].index;
+        sum += cloud.xyz[i];
+        if (cloud.has_intensity()) si += cloud.intensity[i];
+        if (cloud.has_time()) st += cloud.time[i];
+      }
+      out.xyz[r] = sum / n;
+      if (cloud.has_intensity()) out.intensity[r] = static_cast<float>(si / n);
+      if (cloud.has_time()) out.time[r] = st / n;
+      if (cloud.has_ring()) out.ring[r] = cloud.ring[first];
+      if (cloud.has_sweep()) out.sweep[r] = cloud.sweep[first];
+      for (size_t f = 0; f < cloud.extra.size(); ++f) {
+        double s = 0.0;
+        for (size_t j = b; j < e; ++j) s += cloud.extra[f].values[entries[j].index];
+        out.extra[f].values[r] = s / n;
+      }
+    });
+  });
+  return out;
+}
+
+}  // namespace wearmap
