@@ -7,6 +7,7 @@ PACKAGES=(
   libeigen3-dev libtbb-dev libnanoflann-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libpng-dev zlib1g-dev libpcap-dev
   librosbag-storage-dev libsensor-msgs-dev python3-rosbag python3-numpy
+  chromium
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
