@@ -34,7 +34,9 @@ struct WriteOptions {
   // minimum rounded down to a whole metre, so UTM-sized coordinates keep millimetres.
   std::optional<Eigen::Vector3d> las_offset;
   double las_scale_m = 0.001;
-  int las_point_format = 6;  // 6 or 7 (7 adds RGB)
+  int las_point_format = 6;  // 6 or 7 (LAS 1.4; 7 adds RGB), or 1 / 3 (LAS 1.2 for older readers)
+  // PCD / PLY: x y z are float unless a |coordinate| > 1e5 m; true forces double (exact round trip).
+  bool xyz_double = false;
 };
 
 PointCloud read_cloud(const std::filesystem::path& path, ReadStats* stats = nullptr);
