@@ -32,6 +32,9 @@ struct RegistrationSettings {
   int neighbors = 7;              // voxels searched per point: 1 (own), 7 (+faces), 27 (+all)
   double outlier_ratio = 0.55;    // Magnusson's c1/c2 mixture, sets d1, d2
   std::vector<double> coarse_resolutions_m;  // multi-resolution: solved first, coarse to fine
+  // true: Newton with Magnusson's full Hessian (eq. 6.13, incl. second derivatives), damped by LM;
+  // false: its positive semi-definite Gauss-Newton part only (w J^T C J, an IRLS).
+  bool ndt_full_hessian = true;
   // ICP baselines
   double max_correspondence_m = 1.0;
   int normal_neighbors = 10;      // point-to-plane: k for target normals
@@ -47,11 +50,14 @@ struct RegistrationResult {
   Eigen::Isometry3d T_target_source = Eigen::Isometry3d::Identity();
   int iterations = 0;
   bool converged = false;  // true only if the step criteria were met before max_iterations
-  double score = 0.0;      // NDT: -sum of the point scores (lower is better); ICP: sum of squared errors
-  double score_per_point = 0.0;
+  double score = 0.0;      // NDT: -sum of the point scores (lower is better); ICP: half the sum of
+                           // squared point errors (m^2). Data term only (without the prior).
+  double score_per_point = 0.0;    // score / num_points
   size_t num_points = 0;           // source points used
   size_t num_correspondences = 0;  // points with at least one Gaussian / neighbour in range
-  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();  // at the solution
+  // At the solution, incl. the prior; w.r.t. the perturbation R <- exp(w) R, t <- t + v of
+  // src/registration/optimizer.hpp (w in the target frame), order [w, v].
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
   double min_eigenvalue = 0.0;     // of H (health: degenerate geometry when small)
   double condition_number = 0.0;   // largest / smallest |eigenvalue| of H
   double time_ms = 0.0;            // the alignment alone

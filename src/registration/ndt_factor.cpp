@@ -1,0 +1,85 @@
+// NDT point-to-distribution factor (Magnusson 2009, ch. 6.2) against an NdtMap.
+#include <cmath>
+#include <memory>
+
+#include "ndt_map_impl.hpp"
+#include "optimizer.hpp"
+#include "reduction.hpp"
+#include "wearmap/core/error.hpp"
+#include "wearmap/registration/registration.hpp"
+
+namespace wearmap {
+namespace {
+
+// Score constants of the Gaussian + uniform-outlier mixture (Magnusson 2009, eq. 6.8; PCL's
+// formulas): c1 = 10 (1 - outlier_ratio), c2 = outlier_ratio / resolution^3.
+struct NdtConstants {
+  double d1, d2;
+  NdtConstants(double resolution_m, double outlier_ratio) {
+    const double c1 = 10.0 * (1.0 - outlier_ratio);
+    const double c2 = outlier_ratio / (resolution_m * resolution_m * resolution_m);
+    const double d3 = -std::log(c2);
+    d1 = -std::log(c1 + c2) - d3;
+    d2 = -2.0 * std::log((-std::log(c1 * std::exp(-0.5) + c2) - d3) / d1);
+  }
+};
+
+const Eigen::Vector3i kOffsets[27] = {
+    {0, 0, 0},   {1, 0, 0},   {-1, 0, 0},  {0, 1, 0},   {0, -1, 0},  {0, 0, 1},  {0, 0, -1},
+    {1, 1, 0},   {1, -1, 0},  {-1, 1, 0},  {-1, -1, 0}, {1, 0, 1},   {1, 0, -1}, {-1, 0, 1},
+    {-1, 0, -1}, {0, 1, 1},   {0, 1, -1},  {0, -1, 1},  {0, -1, -1}, {1, 1, 1},  {1, 1, -1},
+    {1, -1, 1},  {1, -1, -1}, {-1, 1, 1},  {-1, 1, -1}, {-1, -1, 1}, {-1, -1, -1}};
+
+}  // namespace
+
+RegistrationResult align_ndt(const NdtMap& target, const std::vector<Eigen::Vector3d>& source,
+                             const Eigen::Isometry3d& T_init, const RegistrationSettings& s) {
+  if (s.neighbors != 1 && s.neighbors != 7 && s.neighbors != 27)
+    throw usage_error("neighbors", "must be 1, 7 or 27, got " + std::to_string(s.neighbors));
+  if (!(s.outlier_ratio > 0.0 && s.outlier_ratio < 1.0)) throw usage_error("outlier_ratio", "must be in (0, 1)");
+  if (s.num_threads < 1) throw usage_error("num_threads", "must be >= 1");
+  const NdtMap::Impl& map = target.impl();
+  const NdtConstants k(map.settings.resolution_m, s.outlier_ratio);
+  const int num_offsets = s.neighbors;
+  const bool full = s.ndt_full_hessian;
+  std::unique_ptr<tbb::task_arena> arena;
+  if (s.num_threads > 1) arena = std::make_unique<tbb::task_arena>(s.num_threads);
+
+  auto linearize = [&](const Eigen::Isometry3d& T) {
+    const Eigen::Matrix3d R = T.linear();
+    const Eigen::Vector3d t = T.translation();
+    return reduce_points(source.size(), arena.get(), [&](size_t i, Linearization& acc) {
+      const Eigen::Vector3d y = R * source[i];
+      const Eigen::Vector3d q = y + t;
+      const Eigen::Vector3i c = map.coord_of(q);
+      if (!NdtMap::Impl::in_range(c)) return;
+      Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d b = Eigen::Vector3d::Zero();
+      double cost = 0.0;
+      bool any = false;
+      for (int o = 0; o < num_offsets; ++o) {
+        const int gi = map.find_gaussian(c + kOffsets[o]);
+        if (gi < 0) continue;
+        const NdtGaussian& G = map.gaussians[gi];
+        const Eigen::Vector3d x = q - G.mean;
+        const double* u = G.icov;
+        Eigen::Matrix3d C;
+        C << u[0], u[1], u[2], u[1], u[3], u[4], u[2], u[4], u[5];
+        const Eigen::Vector3d Cx = C * x;
+        // Point score -d1 exp(-d2/2 x^T C x) (eq. 6.9); we minimize its negative, whose gradient
+        // w.r.t. q is w C x with w = -d1 d2 exp(...) > 0 (d1 < 0), Hessian w (C - d2 Cx Cx^T).
+        const double e = std::exp(-0.5 * k.d2 * x.dot(Cx));
+        const double w = -k.d1 * k.d2 * e;
+        cost += k.d1 * e;
+        b += w * Cx;
+        M += w * C;
+        if (full) M.noalias() -= (w * k.d2) * Cx * Cx.transpose();
+        any = true;
+      }
+      if (any) acc.add_point(y, M, b, cost, full);
+    });
+  };
+  return optimize(T_init, s, source.size(), linearize);
+}
+
+}  // namespace wearmap

@@ -1,0 +1,137 @@
+// Levenberg-Marquardt with honest termination, the rotation prior and the 4-DoF mode.
+#include "optimizer.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "wearmap/core/error.hpp"
+#include "wearmap/core/pose.hpp"
+
+namespace wearmap {
+
+Eigen::Isometry3d apply_step(const Eigen::Isometry3d& T, const Vector6d& xi) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = so3_exp(xi.head<3>()) * T.linear();
+  out.translation() = T.translation() + xi.tail<3>();
+  return out;
+}
+
+namespace {
+
+// Quadratic prior on the rotation: r = log(R R_prior^T) (a target-frame rotation vector: x, y are
+// tilt = roll/pitch errors, z is yaw), cost r^T W r / 2 with W = diag(1/s_rp^2, 1/s_rp^2, 1/s_yaw^2).
+// Its Jacobian w.r.t. w is the left Jacobian inverse of SO(3), ~I for the small r a prior implies.
+void add_prior(const RotationPrior& prior, const Eigen::Isometry3d& T, Linearization* lin) {
+  if (!prior.enabled) return;
+  auto weight = [](double s) { return std::isinf(s) ? 0.0 : 1.0 / std::max(s * s, 1e-24); };
+  const Eigen::Vector3d W(weight(prior.roll_pitch_stddev_rad), weight(prior.roll_pitch_stddev_rad),
+                          weight(prior.yaw_stddev_rad));
+  const Eigen::Vector3d r = so3_log(T.linear() * prior.R_target_source.transpose());
+  lin->H.block<3, 3>(0, 0).diagonal() += W;
+  lin->g.head<3>() += W.cwiseProduct(r);
+  lin->cost += 0.5 * r.dot(W.cwiseProduct(r));
+}
+
+// With roll/pitch fixed, the initial rotation takes the prior's roll and pitch and keeps its yaw.
+Eigen::Isometry3d with_prior_roll_pitch(const Eigen::Isometry3d& T, const RotationPrior& prior) {
+  const Eigen::Vector3d rpy = rpy_from_rotation(T.linear());
+  const Eigen::Vector3d rpy_prior = rpy_from_rotation(prior.R_target_source);
+  Eigen::Isometry3d out = T;
+  out.linear() = rotation_from_rpy(rpy_prior.x(), rpy_prior.y(), rpy.z());
+  return out;
+}
+
+// Solves (H + lambda D) xi = -g on the free coordinates; false if the damped matrix is not
+// positive definite (the full NDT Hessian can be indefinite far from the optimum).
+bool solve_step(const Linearization& lin, double lambda, bool four_dof, Vector6d* xi) {
+  const int idx6[6] = {0, 1, 2, 3, 4, 5}, idx4[4] = {2, 3, 4, 5};
+  const int* idx = four_dof ? idx4 : idx6;
+  const int n = four_dof ? 4 : 6;
+  Eigen::MatrixXd A(n, n);
+  Eigen::VectorXd b(n);
+  double max_diag = 0.0;
+  for (int i = 0; i < n; ++i) max_diag = std::max(max_diag, std::abs(lin.H(idx[i], idx[i])));
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) A(i, j) = lin.H(idx[i], idx[j]);
+    // Marquardt scaling, floored so that a zero diagonal (no constraint) is still damped.
+    A(i, i) += lambda * std::max(std::abs(lin.H(idx[i], idx[i])), 1e-6 * max_diag + 1e-12);
+    b(i) = -lin.g(idx[i]);
+  }
+  Eigen::LLT<Eigen::MatrixXd> llt(A);
+  if (llt.info() != Eigen::Success) return false;
+  const Eigen::VectorXd x = llt.solve(b);
+  if (!x.allFinite()) return false;
+  xi->setZero();
+  for (int i = 0; i < n; ++i) (*xi)(idx[i]) = x(i);
+  return true;
+}
+
+}  // namespace
+
+RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationSettings& s, size_t num_points,
+                            const LinearizeFn& linearize) {
+  if (s.max_iterations < 1) throw usage_error("max_iterations", "must be >= 1");
+  if (!(s.translation_eps_m > 0) || !(s.rotation_eps_rad > 0))
+    throw usage_error("translation_eps_m/rotation_eps_rad", "must be positive");
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool four_dof = s.prior.enabled && s.prior.fix_roll_pitch;
+  RegistrationResult res;
+  res.num_points = num_points;
+  Eigen::Isometry3d T = four_dof ? with_prior_roll_pitch(T_init, s.prior) : T_init;
+  // A prior that fixes roll/pitch must not also pull on them (they are not free): keep only yaw.
+  RotationPrior prior = s.prior;
+  if (four_dof) prior.roll_pitch_stddev_rad = std::numeric_limits<double>::infinity();
+
+  Linearization lin = linearize(T);
+  double data_cost = lin.cost;
+  add_prior(prior, T, &lin);
+  double lambda = 1e-4;
+  int iterations = 0;
+  bool converged = false;
+  while (iterations < s.max_iterations && lin.num_valid > 0) {
+    Vector6d xi;
+    if (!solve_step(lin, lambda, four_dof, &xi)) {
+      lambda *= 10.0;
+      if (lambda > 1e12) break;
+      continue;
+    }
+    const Eigen::Isometry3d T_new = apply_step(T, xi);
+    Linearization lin_new = linearize(T_new);
+    const double data_cost_new = lin_new.cost;
+    add_prior(prior, T_new, &lin_new);
+    ++iterations;
+    // A step is "small" only if it is also nearly undamped (lambda <= 1 at most doubles the
+    // diagonal): a tiny step forced by heavy damping says nothing about being at the minimum.
+    const bool small = xi.tail<3>().norm() < s.translation_eps_m && xi.head<3>().norm() < s.rotation_eps_rad &&
+                       lambda <= 1.5;
+    if (lin_new.num_valid > 0 && lin_new.cost <= lin.cost) {
+      T = T_new, lin = std::move(lin_new), data_cost = data_cost_new;
+      lambda = std::max(lambda * 0.1, 1e-8);
+      if (small) converged = true;
+    } else {
+      // Rejected: a tiny step that still does not decrease the cost means we sit at the minimum.
+      lambda *= 10.0;
+      if (small) converged = true;
+    }
+    if (converged || lambda > 1e12) break;
+  }
+  res.T_target_source = T;
+  res.iterations = iterations;
+  res.converged = converged;
+  res.score = data_cost;
+  res.score_per_point = num_points ? data_cost / double(num_points) : 0.0;
+  res.num_correspondences = lin.num_valid;
+  res.H = lin.H;
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(lin.H, Eigen::EigenvaluesOnly);
+  const auto& ev = es.eigenvalues();
+  res.min_eigenvalue = ev(0);
+  const double amax = ev.cwiseAbs().maxCoeff(), amin = ev.cwiseAbs().minCoeff();
+  res.condition_number = amin > 0 ? amax / amin : std::numeric_limits<double>::infinity();
+  res.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace wearmap

@@ -1,0 +1,44 @@
+#pragma once
+// Deterministic parallel reduction over source points: the points are cut into fixed chunks (the
+// chunk size does not depend on the thread count), each chunk is reduced on its own accumulator in
+// parallel, and the chunk results are summed in chunk order. The result is bit-identical for every
+// num_threads.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <vector>
+
+#include "optimizer.hpp"
+
+namespace wearmap {
+
+inline constexpr size_t kReductionChunk = 512;
+
+// fn(size_t i, Linearization& acc) adds point i to acc. arena == nullptr: serial. The caller owns
+// the arena (tbb::task_arena arena(num_threads)) so that it is created once per alignment.
+template <typename PointFn>
+Linearization reduce_points(size_t n, tbb::task_arena* arena, const PointFn& fn) {
+  const size_t num_chunks = (n + kReductionChunk - 1) / kReductionChunk;
+  std::vector<Linearization> partial(num_chunks);
+  auto chunk = [&](size_t c) {
+    Linearization& acc = partial[c];
+    const size_t end = std::min(n, (c + 1) * kReductionChunk);
+    for (size_t i = c * kReductionChunk; i < end; ++i) fn(i, acc);
+  };
+  if (!arena || num_chunks <= 1) {
+    for (size_t c = 0; c < num_chunks; ++c) chunk(c);
+  } else {
+    arena->execute([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, num_chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t c = r.begin(); c < r.end(); ++c) chunk(c);
+      });
+    });
+  }
+  Linearization total;
+  for (const auto& p : partial) total += p;
+  total.finish();
+  return total;
+}
+
+}  // namespace wearmap
