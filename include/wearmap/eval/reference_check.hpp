@@ -25,8 +25,14 @@ struct ReferenceCheck {
   double measured_m = 0.0;  // distance between the two planes (mean of centroid-to-plane both ways)
   double error_m = 0.0;     // measured - reference
   PlaneFit a, b;
-  bool ok = false;          // both planes fitted
+  double angle_deg = 0.0;   // between the two plane normals
+  bool ok = false;          // both planes fitted (>= kMinReferencePoints each) and parallel
+  std::string warning;      // why ok is false (empty when ok)
 };
+constexpr size_t kMinReferencePoints = 10;
+constexpr double kMaxPlaneAngleDeg = 5.0;
+// One reference distance (check_reference runs this for each).
+ReferenceCheck check_reference_distance(const PointCloud& map_world, const ReferenceDistance& ref);
 
 struct ReferenceSummary {
   std::vector<ReferenceCheck> checks;

@@ -1,0 +1,49 @@
+// Nearest-neighbour distance statistics (the paper's Table 4 measure).
+#include "wearmap/eval/cloud_metrics.hpp"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <cmath>
+
+#include "wearmap/core/error.hpp"
+
+namespace wearmap {
+
+CloudDistanceStats nn_distance_stats(const std::vector<Eigen::Vector3d>& aligned, const KdTree& fixed,
+                                     double max_correspondence_m, int num_threads) {
+  if (!(max_correspondence_m > 0.0))
+    throw usage_error("max_correspondence_m", "must be > 0 m, got " + std::to_string(max_correspondence_m));
+  CloudDistanceStats s;
+  s.points = aligned.size();
+  if (aligned.empty()) return s;
+  if (fixed.size() == 0) throw Error("nn_distance_stats", "the fixed cloud is empty");
+
+  // Distances in parallel, sums serially in point order: the result does not depend on num_threads.
+  std::vector<double> d2(aligned.size());
+  tbb::task_arena arena(num_threads > 0 ? num_threads : tbb::info::default_concurrency());
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, aligned.size(), 256), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i < r.end(); ++i) {
+        size_t idx;
+        fixed.nearest(aligned[i], &idx, &d2[i]);
+      }
+    });
+  });
+  const double max2 = max_correspondence_m * max_correspondence_m;
+  double sum2 = 0, sum = 0, in2 = 0;
+  size_t inliers = 0;
+  for (double v : d2) {
+    sum2 += v;
+    sum += std::sqrt(v);
+    if (v <= max2) in2 += v, ++inliers;
+  }
+  const double n = static_cast<double>(aligned.size());
+  s.rmse_m = std::sqrt(sum2 / n);
+  s.mean_m = sum / n;
+  s.fitness = static_cast<double>(inliers) / n;
+  s.inlier_rmse_m = inliers ? std::sqrt(in2 / static_cast<double>(inliers)) : 0.0;
+  return s;
+}
+
+}  // namespace wearmap

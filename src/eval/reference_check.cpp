@@ -1,0 +1,66 @@
+// Absolute accuracy against reference distances (the paper's Table 5).
+#include "wearmap/eval/reference_check.hpp"
+
+#include <cmath>
+
+namespace wearmap {
+namespace {
+
+std::vector<Eigen::Vector3d> points_in(const PointCloud& cloud, const Box& box) {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& p : cloud.xyz)
+    if ((p.array() >= box.min.array()).all() && (p.array() <= box.max.array()).all()) out.push_back(p);
+  return out;
+}
+
+}  // namespace
+
+ReferenceCheck check_reference_distance(const PointCloud& map_world, const ReferenceDistance& ref) {
+  ReferenceCheck c;
+  c.name = ref.name;
+  c.reference_m = ref.value_m;
+  c.a = fit_plane(points_in(map_world, ref.between[0]));
+  c.b = fit_plane(points_in(map_world, ref.between[1]));
+  const char* side[2] = {"first", "second"};
+  const PlaneFit* fits[2] = {&c.a, &c.b};
+  for (int k = 0; k < 2; ++k) {
+    if (fits[k]->points < kMinReferencePoints) {
+      c.warning += std::string(c.warning.empty() ? "" : "; ") + side[k] + " box holds " +
+                   std::to_string(fits[k]->points) + " points (< " + std::to_string(kMinReferencePoints) + ")";
+    } else if (!fits[k]->ok) {
+      c.warning += std::string(c.warning.empty() ? "" : "; ") + side[k] + " box holds no clear plane";
+    }
+  }
+  if (!c.warning.empty()) return c;
+  c.angle_deg = std::acos(std::min(1.0, std::abs(c.a.normal.dot(c.b.normal)))) * 180.0 / M_PI;
+  // Mean of the two centroid-to-other-plane distances: symmetric in a and b, and for slightly
+  // non-parallel planes the distance at the middle of the two patches.
+  const double d_ab = std::abs(c.b.normal.dot(c.a.centroid - c.b.centroid));
+  const double d_ba = std::abs(c.a.normal.dot(c.b.centroid - c.a.centroid));
+  c.measured_m = 0.5 * (d_ab + d_ba);
+  c.error_m = c.measured_m - c.reference_m;
+  if (c.angle_deg > kMaxPlaneAngleDeg) {
+    c.warning = "planes are not parallel (" + std::to_string(c.angle_deg) + " deg > " +
+                std::to_string(kMaxPlaneAngleDeg) + " deg)";
+    return c;
+  }
+  c.ok = true;
+  return c;
+}
+
+ReferenceSummary check_reference(const PointCloud& map_world, const std::vector<ReferenceDistance>& refs) {
+  ReferenceSummary s;
+  double sum2 = 0.0;
+  for (const auto& ref : refs) {
+    s.checks.push_back(check_reference_distance(map_world, ref));
+    const ReferenceCheck& c = s.checks.back();
+    if (!c.ok) continue;
+    ++s.ok_count;
+    sum2 += c.error_m * c.error_m;
+    s.max_abs_m = std::max(s.max_abs_m, std::abs(c.error_m));
+  }
+  if (s.ok_count) s.rmse_m = std::sqrt(sum2 / static_cast<double>(s.ok_count));
+  return s;
+}
+
+}  // namespace wearmap
