@@ -31,5 +31,10 @@ test-asan: deps
 	cmake --build build-asan -j $(JOBS)
 	cd build-asan && ASAN_OPTIONS=detect_leaks=1 ctest --output-on-failure -j $(JOBS)
 
+# libFuzzer targets (clang, ASan+UBSan) in build-fuzz, FUZZ_SECONDS per target; fails on any finding.
+FUZZ_SECONDS ?= 60
+fuzz:
+	FUZZ_SECONDS=$(FUZZ_SECONDS) BUILD_DIR=build-fuzz FUZZ_JOBS=$(JOBS) bash scripts/fuzz.sh
+
 clean:
 	rm -rf $(BUILD) build-asan
