@@ -6,7 +6,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev libtbb-dev libnanoflann-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libpng-dev zlib1g-dev libpcap-dev
-  librosbag-storage-dev libsensor-msgs-dev python3-rosbag python3-numpy
+  librosbag-storage-dev libsensor-msgs-dev python3-rosbag python3-sensor-msgs python3-numpy
   chromium
 )
 missing=()
