@@ -1,0 +1,128 @@
+// `wearmap run INPUT --out DIR`: georeference a recording (dataset, PCD folder, pcap, bag) into one
+// map + trajectory + report. Exit codes: 0 done, 1 runtime error, 2 usage error, 130 interrupted
+// (SIGINT: the run stops after the current sweep and writes the consistent partial outputs).
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <map>
+
+#include "command.hpp"
+#include "wearmap/core/error.hpp"
+#include "wearmap/io/recording.hpp"
+#include "wearmap/mapping/outputs.hpp"
+#include "wearmap/mapping/pipeline.hpp"
+
+namespace wearmap::cli {
+
+// Options shared by run and compare (declared again in cmd_compare.cpp).
+struct RunCliOptions {
+  std::string input, out, config, rig, imu_file;
+  bool force = false;
+  std::map<std::string, std::string> settings;  // key -> text, applied over the config file
+  std::vector<std::string> set;                 // --set key=value
+};
+
+std::atomic<bool> g_stop{false};
+
+void add_run_options(CLI::App& sub, RunCliOptions& o, bool with_mode) {
+  sub.add_option("input", o.input, "dataset folder, PCD folder, .pcap or .bag")->required();
+  sub.add_option("--out", o.out, "output folder (must be empty or new)")->required();
+  sub.add_option("--config", o.config, "run.yaml with settings (see data/run.yaml)");
+  sub.add_flag("--force", o.force, "write into a non-empty --out");
+  sub.add_option("--rig", o.rig, "rig.yaml overriding the recording's");
+  sub.add_option("--imu-file", o.imu_file, "imu.csv for a pcap");
+  auto setting = [&](const std::string& flag, const std::string& key, const std::string& help) {
+    sub.add_option_function<std::string>(flag, [&o, key](const std::string& v) { o.settings[key] = v; }, help);
+  };
+  if (with_mode) {
+    setting("--mode", "mode", "scan-to-map (default) | scan-to-scan");
+    setting("--imu", "imu", "auto | on | off");
+  }
+  setting("--registration", "registration", "ndt (default) | icp | point-to-plane");
+  setting("--imu-mode", "imu_mode", "prealign | prior | both");
+  setting("--deskew", "deskew", "auto | on | off");
+  setting("--deskew-iterations", "deskew_iterations", "re-deskew + re-register passes");
+  setting("--local-map-radius", "local_map_radius_m", "bounded NDT map radius (m), 0 = unbounded");
+  setting("--map-voxel", "map_voxel_m", "output map voxel (m), default 0.02");
+  setting("--map-formats", "map_formats", "comma list of las, ply, pcd");
+  setting("--reg-voxel", "reg_voxel_m", "registration downsampling voxel (m)");
+  setting("--resolution", "ndt_resolution_m", "NDT voxel (m)");
+  setting("--max-sweeps", "max_sweeps", "stop after this many sweeps (0 = all)");
+  setting("--threads", "num_threads", "worker threads");
+  setting("--evaluate", "evaluate", "true | false: per-sweep RMSE evaluation");
+  sub.add_option("--set", o.set, "any setting of run.yaml: --set key=value (repeatable)");
+}
+
+RunConfig resolve_config(const RunCliOptions& o) {
+  RunConfig c = o.config.empty() ? RunConfig{} : load_run_config(o.config);
+  for (const auto& [k, v] : o.settings) apply_setting(c, k, v);
+  for (const auto& kv : o.set) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos) throw usage_error("--set", "expected key=value, got '" + kv + "'");
+    apply_setting(c, kv.substr(0, eq), kv.substr(eq + 1));
+  }
+  validate(c);
+  return c;
+}
+
+RecordingOptions recording_options(const RunCliOptions& o) {
+  RecordingOptions r;
+  if (!o.rig.empty()) r.rig_path = o.rig;
+  if (!o.imu_file.empty()) r.imu_path = o.imu_file;
+  return r;
+}
+
+void install_sigint() {
+  g_stop = false;
+  std::signal(SIGINT, [](int) { g_stop = true; });
+}
+
+RunOptions progress_options(const std::string& what) {
+  RunOptions ro;
+  ro.stop = &g_stop;
+  if (stderr_is_tty())
+    ro.progress = [what](size_t done, size_t total) {
+      if (total) std::fprintf(stderr, "\r%s: sweep %zu / %zu (%3.0f%%)", what.c_str(), done, total, 100.0 * done / total);
+      else std::fprintf(stderr, "\r%s: sweep %zu", what.c_str(), done);
+      if (total && done == total) std::fprintf(stderr, "\n");
+    };
+  return ro;
+}
+
+}  // namespace wearmap::cli
+
+namespace {
+using namespace wearmap;
+
+cli::Runner setup(CLI::App& sub) {
+  auto o = std::make_shared<cli::RunCliOptions>();
+  cli::add_run_options(sub, *o, true);
+  return [o] {
+    const RunConfig config = cli::resolve_config(*o);
+    if (!std::filesystem::exists(o->input)) throw wearmap::Error(o->input, "input does not exist");
+    wearmap::prepare_output_dir(o->out, o->force);
+    Recording rec = open_recording(o->input, cli::recording_options(*o));
+    cli::install_sigint();
+    const RunResult r = run_pipeline(rec, config, cli::progress_options("wearmap run"));
+    if (cli::stderr_is_tty()) std::fprintf(stderr, "\n");
+    write_run_outputs(r, o->out);
+    const RunStats& s = r.stats;
+    std::printf("%zu sweeps (%zu flagged, %zu skipped) in %.2f s (%.1fx real time), avg RMSE %.4f m, map %zu points\n",
+                s.sweeps, s.flagged, s.skipped, s.wall_s, s.realtime_factor, s.avg_rmse_m, s.map_points);
+    if (r.evaluation.has_groundtruth)
+      std::printf("ATE %.4f m (SE(3)-aligned), %.4f m (unaligned)\n", r.evaluation.ate_aligned.rmse_m,
+                  r.evaluation.ate_raw.rmse_m);
+    if (r.evaluation.has_reference)
+      std::printf("reference distances RMSE %.4f m (%zu checks)\n", r.evaluation.reference.rmse_m,
+                  r.evaluation.reference.ok_count);
+    std::printf("outputs in %s\n", o->out.c_str());
+    if (r.interrupted) {
+      std::fprintf(stderr, "wearmap: interrupted: wrote the partial outputs of %zu sweeps\n", s.sweeps);
+      return 130;
+    }
+    return 0;
+  };
+}
+const bool registered = cli::register_command({"run", "Georeference a recording: map + trajectory + report", setup});
+}  // namespace

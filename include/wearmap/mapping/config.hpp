@@ -1,0 +1,66 @@
+#pragma once
+// Settings of `wearmap run`: one plain struct, mirrored 1:1 in YAML (data/run.yaml) and printed back
+// into summary.json so a run can be reproduced. Keys are the field names; unknown keys are errors.
+#include <array>
+#include <filesystem>
+#include <string>
+
+namespace wearmap {
+
+struct RunConfig {
+  // Strategy (the paper, Section 3.2).
+  std::string mode = "scan-to-map";    // scan-to-map (suggested) | scan-to-scan (traditional)
+  std::string registration = "ndt";    // ndt | icp | point-to-plane
+  std::string imu = "auto";            // auto (on when the recording has IMU data) | on | off
+  std::string imu_mode = "prealign";   // prealign (initial-guess rotation) | prior | both
+  std::string deskew = "auto";         // auto (on when points carry times) | on | off
+  int deskew_iterations = 0;           // re-deskew with the registered motion + re-register passes
+  // Sweep preparation (body frame = rig.body_frame).
+  double min_range_m = 1.0;            // drops points closer to the LiDAR than this
+  double max_range_m = 120.0;
+  std::array<double, 3> body_box_min_m = {-0.5, -0.6, -2.0};  // the wearer, body frame
+  std::array<double, 3> body_box_max_m = {0.5, 0.4, 0.3};
+  int min_points = 200;                // sweeps with fewer prepared points are skipped
+  double reg_voxel_m = 0.2;            // downsampling of the registered sweep
+  // NDT.
+  double ndt_resolution_m = 1.0;
+  int ndt_min_points_per_voxel = 5;
+  int ndt_neighbors = 7;               // 1, 7 or 27 voxels per point
+  int max_iterations = 30;
+  double recovery_resolution_m = 2.0;  // coarser NDT map used to retry a suspicious sweep
+  double local_map_radius_m = 0.0;     // > 0: NDT voxels farther than this from the wearer are dropped
+  // ICP baselines (scan-to-map target = map points near the wearer).
+  double icp_max_correspondence_m = 0.5;
+  double icp_map_voxel_m = 0.2;
+  double icp_target_radius_m = 40.0;
+  // Output map.
+  double map_voxel_m = 0.02;
+  std::string map_formats = "las,ply"; // comma list of las, ply, pcd
+  // Evaluation (the paper's Table 4 measures; excluded from the registration timing).
+  bool evaluate = true;
+  double eval_voxel_m = 0.05;          // voxel map of raw registered points used as the fixed cloud
+  double eval_radius_m = 40.0;         // fixed-cloud points within this of the wearer
+  double eval_max_correspondence_m = 0.1;  // inlier RMSE and fitness
+  // Health (issue 7).
+  double health_min_fitness = 0.5;     // fraction of points with a Gaussian / neighbour
+  double health_jump_m = 0.3;          // vs the motion-model (+IMU) guess
+  double health_jump_deg = 5.0;
+  double health_imu_disagree_deg = 3.0;  // sweep-to-sweep rotation vs the IMU's
+  double health_min_eigenvalue = 0.0;  // of the Hessian per point; 0 = not checked
+  // Run control.
+  int max_sweeps = 0;                  // 0 = all
+  int num_threads = 2;
+};
+
+// Reads a YAML config over `base`. Throws wearmap::Error naming the file, line and key.
+RunConfig load_run_config(const std::filesystem::path& path, const RunConfig& base = {});
+// Sets one field from its text form (YAML scalar or [x, y, z]), e.g. ("ndt_resolution_m", "0.8"):
+// command-line overrides. Throws usage_error for an unknown key or a bad value.
+void apply_setting(RunConfig& config, const std::string& key, const std::string& value);
+// Throws usage_error naming the setting when a value is out of range or not a known choice.
+void validate(const RunConfig& config);
+// The config as YAML (same keys as load_run_config accepts) and as JSON (summary.json).
+std::string to_yaml(const RunConfig& config);
+std::string to_json(const RunConfig& config);
+
+}  // namespace wearmap

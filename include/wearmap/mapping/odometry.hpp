@@ -1,0 +1,57 @@
+#pragma once
+// The registration loop of one LiDAR (the paper, Section 3.2): each prepared sweep (body frame) is
+// deskewed, downsampled and registered either to the previous sweep (scan-to-scan, poses chained)
+// or to the incrementally updated map of all earlier sweeps (scan-to-map), from a constant-velocity
+// guess whose rotation comes from the IMU. Suspicious registrations are retried coarser, and fall
+// back to the guess (not added to the map) when still bad.
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wearmap/core/point_cloud.hpp"
+#include "wearmap/mapping/config.hpp"
+#include "wearmap/mapping/imu_track.hpp"
+#include "wearmap/registration/settings.hpp"
+
+namespace wearmap {
+
+struct OdometrySetup {
+  RunConfig config;
+  bool use_imu = false;
+  bool use_deskew = false;
+  const ImuTrack* imu = nullptr;                              // required when use_imu
+  Eigen::Isometry3d T_world_body0 = Eigen::Isometry3d::Identity();  // pose at the first sweep
+  double imu_roll_pitch_stddev_rad = 0.0035;
+  double imu_heading_stddev_rad = 0.0035;
+};
+
+struct OdometryFrame {
+  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();  // at the sweep's reference time
+  Eigen::Isometry3d T_guess = Eigen::Isometry3d::Identity();
+  RegistrationResult reg;              // of the accepted attempt (empty for the first sweep)
+  std::vector<std::string> flags;      // health flags, see health.hpp
+  bool added_to_map = true;
+  bool first = false;
+  std::vector<Eigen::Vector3d> points_body;  // the registered (deskewed, downsampled) sweep
+  PointCloud deskewed_body;                  // full resolution, deskewed (when enabled), body frame
+  double ms = 0.0;                           // deskew + downsample + registration + map update
+};
+
+class Odometry {
+ public:
+  explicit Odometry(const OdometrySetup& setup);
+  ~Odometry();
+  // t_s: the sweep's reference time (its first point when deskewing); body: prepared sweep with
+  // per-point times relative to t_s when deskewing.
+  OdometryFrame process(double t_s, const PointCloud& body);
+  size_t map_voxels() const;      // NDT voxels (scan-to-map) or ICP map points
+  size_t map_memory_bytes() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace wearmap

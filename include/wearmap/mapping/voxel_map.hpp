@@ -1,0 +1,54 @@
+#pragma once
+// Streaming point maps keyed by voxel: memory grows with the explored volume, not with the number
+// of sweeps, so raw sweeps never have to be kept.
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "wearmap/core/point_cloud.hpp"
+
+namespace wearmap {
+
+// The output map: one centroid per voxel of edge voxel_m, with mean intensity, mean absolute time
+// and the index of the first sweep that reached the voxel.
+class CentroidVoxelMap {
+ public:
+  explicit CentroidVoxelMap(double voxel_m);
+  ~CentroidVoxelMap();
+  CentroidVoxelMap(CentroidVoxelMap&&) noexcept;
+  CentroidVoxelMap& operator=(CentroidVoxelMap&&) noexcept;
+
+  // points in the map frame; intensity may be empty; time_s absolute (seconds), one per point.
+  void add(const std::vector<Eigen::Vector3d>& points, const std::vector<float>& intensity,
+           const std::vector<double>& time_s, uint32_t sweep);
+  size_t size() const;
+  size_t memory_bytes() const;
+  PointCloud cloud() const;  // deterministic order (first insertion)
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// One representative point per voxel, bucketed by blocks so the points near a position are found
+// without touching the whole map (ICP scan-to-map targets, evaluation fixed clouds).
+class NearPointMap {
+ public:
+  NearPointMap(double voxel_m, double block_m = 8.0);
+  ~NearPointMap();
+  NearPointMap(NearPointMap&&) noexcept;
+  NearPointMap& operator=(NearPointMap&&) noexcept;
+
+  void add(const std::vector<Eigen::Vector3d>& points);
+  // Points of the blocks within radius_m of center (block granularity: may return a bit more).
+  std::vector<Eigen::Vector3d> near(const Eigen::Vector3d& center, double radius_m) const;
+  size_t size() const;
+  void clear();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace wearmap

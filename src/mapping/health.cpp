@@ -1,0 +1,42 @@
+#include "wearmap/mapping/health.hpp"
+
+#include <cmath>
+
+#include "wearmap/core/pose.hpp"
+
+namespace wearmap {
+
+std::vector<std::string> judge_registration(const HealthInput& in, const RunConfig& c) {
+  std::vector<std::string> flags;
+  const RegistrationResult& r = *in.reg;
+  if (!r.converged) flags.push_back("not_converged");
+  const double fitness = r.num_points ? double(r.num_correspondences) / double(r.num_points) : 0.0;
+  if (fitness < c.health_min_fitness) flags.push_back("low_fitness");
+  if (c.health_min_eigenvalue > 0.0 && r.num_points > 0 &&
+      r.min_eigenvalue / double(r.num_points) < c.health_min_eigenvalue)
+    flags.push_back("degenerate");
+  constexpr double kDeg = 180.0 / M_PI;
+  if (translation_error_m(in.T_guess, in.T_result) > c.health_jump_m ||
+      rotation_error_deg(in.T_guess, in.T_result) > c.health_jump_deg)
+    flags.push_back("jump");
+  if (in.R_imu_prev_cur) {
+    const Eigen::Matrix3d R_est = (in.T_prev.inverse() * in.T_result).linear();
+    if (rotation_angle_rad(in.R_imu_prev_cur->transpose() * R_est) * kDeg > c.health_imu_disagree_deg)
+      flags.push_back("imu_disagree");
+  }
+  return flags;
+}
+
+bool needs_retry(const std::vector<std::string>& flags) {
+  for (const auto& f : flags)
+    if (f != "degenerate") return true;
+  return false;
+}
+
+std::string join_flags(const std::vector<std::string>& flags) {
+  std::string s;
+  for (const auto& f : flags) s += (s.empty() ? "" : "|") + f;
+  return s;
+}
+
+}  // namespace wearmap

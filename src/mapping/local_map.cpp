@@ -1,0 +1,140 @@
+#include "wearmap/mapping/local_map.hpp"
+
+#include <optional>
+
+#include "wearmap/mapping/voxel_map.hpp"
+#include "wearmap/preprocess/filters.hpp"
+#include "wearmap/registration/registration.hpp"
+
+namespace wearmap {
+
+struct LocalMap::Impl {
+  RunConfig config;
+  RegistrationMethod method;
+  bool to_map;
+  RegistrationSettings settings;
+  // scan-to-map
+  std::optional<NdtMap> ndt, ndt_coarse;
+  std::optional<NearPointMap> points;
+  size_t adds = 0;
+  // scan-to-scan
+  std::vector<Eigen::Vector3d> prev_body;
+  Eigen::Isometry3d T_world_prev = Eigen::Isometry3d::Identity();
+  std::optional<NdtMap> prev_ndt;
+  std::optional<IcpTarget> prev_icp;
+
+  NdtMapSettings ndt_settings(double res) const {
+    NdtMapSettings s;
+    s.resolution_m = res;
+    s.min_points_per_voxel = config.ndt_min_points_per_voxel;
+    s.eigen_clamp_ratio = settings.eigen_clamp_ratio;
+    return s;
+  }
+};
+
+LocalMap::LocalMap(const RunConfig& c) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.config = c;
+  m.method = method_from_string(c.registration);
+  m.to_map = c.mode == "scan-to-map";
+  RegistrationSettings& s = m.settings;
+  s.method = m.method;
+  s.resolution_m = c.ndt_resolution_m;
+  s.min_points_per_voxel = c.ndt_min_points_per_voxel;
+  s.neighbors = c.ndt_neighbors;
+  s.max_correspondence_m = c.icp_max_correspondence_m;
+  s.max_iterations = c.max_iterations;
+  s.num_threads = c.num_threads;
+  if (m.to_map && m.method == RegistrationMethod::Ndt) {
+    m.ndt.emplace(m.ndt_settings(c.ndt_resolution_m));
+    m.ndt_coarse.emplace(m.ndt_settings(c.recovery_resolution_m));
+  } else if (m.to_map) {
+    m.points.emplace(c.icp_map_voxel_m);
+  }
+}
+
+LocalMap::~LocalMap() = default;
+
+bool LocalMap::empty() const { return impl_->adds == 0; }
+
+RegistrationResult LocalMap::align(const std::vector<Eigen::Vector3d>& pts, const Eigen::Isometry3d& T_guess,
+                                   const RotationPrior& prior_world,
+                                   bool coarse) const {
+  const Impl& m = *impl_;
+  RegistrationSettings s = m.settings;
+  s.prior = prior_world;
+  if (coarse) {
+    s.resolution_m = m.config.recovery_resolution_m;
+    s.max_correspondence_m *= 2.0;
+    s.max_iterations *= 2;
+  }
+  const bool ndt = m.method == RegistrationMethod::Ndt;
+  if (m.to_map) {
+    if (ndt) return align_ndt(coarse ? *m.ndt_coarse : *m.ndt, pts, T_guess, s);
+    const IcpTarget target(m.points->near(T_guess.translation(), m.config.icp_target_radius_m),
+                           m.method == RegistrationMethod::PointToPlane, s.normal_neighbors, s.num_threads);
+    return align_icp(target, pts, T_guess, s);
+  }
+  // Scan-to-scan: solve T_prev_cur in the previous sweep's frame, report it in the world.
+  const Eigen::Isometry3d T_prev_inv = m.T_world_prev.inverse();
+  s.prior.R_target_source = m.T_world_prev.linear().transpose() * prior_world.R_target_source;
+  const Eigen::Isometry3d init = T_prev_inv * T_guess;
+  RegistrationResult r;
+  if (ndt && coarse) {
+    NdtMap coarse_map(m.ndt_settings(m.config.recovery_resolution_m));
+    coarse_map.add(m.prev_body, s.num_threads);
+    r = align_ndt(coarse_map, pts, init, s);
+  } else if (ndt) {
+    r = align_ndt(*m.prev_ndt, pts, init, s);
+  } else {
+    r = align_icp(*m.prev_icp, pts, init, s);  // coarse: the wider correspondence distance
+  }
+  r.T_target_source = m.T_world_prev * r.T_target_source;
+  return r;
+}
+
+void LocalMap::add(const std::vector<Eigen::Vector3d>& pts_body, const Eigen::Isometry3d& T_world_body) {
+  Impl& m = *impl_;
+  ++m.adds;
+  if (!m.to_map) {
+    m.prev_body = pts_body;
+    m.T_world_prev = T_world_body;
+    if (m.method == RegistrationMethod::Ndt) {
+      m.prev_ndt.emplace(m.ndt_settings(m.config.ndt_resolution_m));
+      m.prev_ndt->add(pts_body, m.settings.num_threads);
+    } else {
+      m.prev_icp.emplace(pts_body, m.method == RegistrationMethod::PointToPlane, m.settings.normal_neighbors,
+                         m.settings.num_threads);
+    }
+    return;
+  }
+  std::vector<Eigen::Vector3d> world(pts_body.size());
+  for (size_t i = 0; i < pts_body.size(); ++i) world[i] = T_world_body * pts_body[i];
+  if (m.ndt) {
+    m.ndt->add(world, m.settings.num_threads);
+    m.ndt_coarse->add(world, m.settings.num_threads);
+    // Bounded local map for very long walks: the cost of a prune is O(map), so prune every 10 sweeps.
+    if (m.config.local_map_radius_m > 0.0 && m.adds % 10 == 0) {
+      m.ndt->remove_outside(T_world_body.translation(), m.config.local_map_radius_m);
+      m.ndt_coarse->remove_outside(T_world_body.translation(), m.config.local_map_radius_m);
+    }
+  } else {
+    m.points->add(world);
+  }
+}
+
+size_t LocalMap::size() const {
+  const Impl& m = *impl_;
+  if (m.ndt) return m.ndt->num_voxels();
+  if (m.points) return m.points->size();
+  return m.prev_body.size();
+}
+
+size_t LocalMap::memory_bytes() const {
+  const Impl& m = *impl_;
+  if (m.ndt) return m.ndt->memory_bytes() + m.ndt_coarse->memory_bytes();
+  if (m.points) return m.points->size() * 40;
+  return m.prev_body.size() * 24;
+}
+
+}  // namespace wearmap

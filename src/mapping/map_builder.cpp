@@ -1,0 +1,60 @@
+#include "map_builder.hpp"
+
+#include <algorithm>
+
+#include "wearmap/preprocess/deskew.hpp"
+
+namespace wearmap {
+
+void MapBuilder::add_registered(const PointCloud& body, const Eigen::Isometry3d& T, double t_sweep,
+                                uint32_t sweep_index) {
+  buf_.resize(body.size());
+  times_.resize(body.size());
+  for (size_t i = 0; i < body.size(); ++i) {
+    buf_[i] = T * body.xyz[i];
+    times_[i] = t_sweep + (body.has_time() ? body.time[i] : 0.0);
+  }
+  map_.add(buf_, body.intensity, times_, sweep_index);
+}
+
+void MapBuilder::queue_secondary(PointCloud body, double t_sweep, double duration_s) {
+  queue_.push_back({std::move(body), t_sweep, duration_s});
+}
+
+void MapBuilder::flush(const Trajectory& traj, const std::vector<uint32_t>& pose_sweep, bool final) {
+  constexpr double kMaxExtrapolation_s = 0.1;
+  while (!queue_.empty() && !traj.empty()) {
+    Pending& p = queue_.front();
+    const double t_end = p.t + p.duration;
+    if (!final && t_end > traj.end_time()) break;
+    bool drop = t_end > traj.end_time() + kMaxExtrapolation_s || p.t < traj.start_time() - kMaxExtrapolation_s;
+    for (const auto& [a, b] : rejected_)
+      if (p.t < b && t_end > a) drop = true;
+    if (drop) {
+      ++dropped_;
+      queue_.pop_front();
+      continue;
+    }
+    // Sweep index of a secondary point: the primary sweep whose pose precedes the sweep's start.
+    const auto& poses = traj.poses();
+    auto it = std::upper_bound(poses.begin(), poses.end(), p.t, [](double v, const StampedPose& s) { return v < s.t; });
+    const size_t k = it == poses.begin() ? 0 : static_cast<size_t>(it - poses.begin()) - 1;
+    const uint32_t sweep_index = pose_sweep.empty() ? 0 : pose_sweep[std::min(k, pose_sweep.size() - 1)];
+    PointCloud& c = p.body;
+    if (per_point_time_ && c.has_time()) {
+      // deskew_in_place with the world pose as the "motion": maps each point by T_world_body(t_i).
+      const double t0 = p.t;
+      deskew_in_place(c, [&traj, t0](double tau) { return traj.at(t0 + tau, true); });
+    } else {
+      const Eigen::Isometry3d T = traj.at(p.t + 0.5 * p.duration, true);
+      for (auto& q : c.xyz) q = T * q;
+    }
+    times_.resize(c.size());
+    for (size_t i = 0; i < c.size(); ++i) times_[i] = p.t + (c.has_time() ? c.time[i] : 0.0);
+    map_.add(c.xyz, c.intensity, times_, sweep_index);
+    ++merged_;
+    queue_.pop_front();
+  }
+}
+
+}  // namespace wearmap

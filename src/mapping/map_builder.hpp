@@ -1,0 +1,48 @@
+#pragma once
+// The output map (internal to the pipeline): registered sweeps of the primary LiDAR are merged at
+// their registered pose; sweeps of the other LiDARs wait until the trajectory covers them and are
+// placed point by point with T_world_lidar(t) = T_world_body(t) * T_body_lidar (the extrinsic is
+// already applied by prepare_sweep, the trajectory interpolated at each point's time).
+#include <deque>
+#include <utility>
+#include <vector>
+
+#include "wearmap/core/trajectory.hpp"
+#include "wearmap/mapping/voxel_map.hpp"
+
+namespace wearmap {
+
+class MapBuilder {
+ public:
+  MapBuilder(double voxel_m, bool per_point_time) : map_(voxel_m), per_point_time_(per_point_time) {}
+
+  // body: deskewed sweep in the body frame at t_ref; point times relative to t_sweep.
+  void add_registered(const PointCloud& body, const Eigen::Isometry3d& T_world_body, double t_sweep,
+                      uint32_t sweep_index);
+  // A prepared (body-frame) sweep of another LiDAR starting at t_sweep, lasting duration_s.
+  void queue_secondary(PointCloud body, double t_sweep, double duration_s);
+  // Merges the queued sweeps the trajectory covers (all of them when final, extrapolating at most
+  // max_extrapolation_s). Sweeps overlapping a rejected (fallback) interval are dropped.
+  void flush(const Trajectory& trajectory, const std::vector<uint32_t>& pose_sweep_index, bool final);
+  void reject_interval(double t0, double t1) { rejected_.emplace_back(t0, t1); }
+
+  size_t secondary_merged() const { return merged_; }
+  size_t secondary_dropped() const { return dropped_; }
+  size_t pending() const { return queue_.size(); }
+  const CentroidVoxelMap& map() const { return map_; }
+
+ private:
+  struct Pending {
+    PointCloud body;
+    double t = 0.0, duration = 0.0;
+  };
+  CentroidVoxelMap map_;
+  bool per_point_time_;
+  std::deque<Pending> queue_;
+  std::vector<std::pair<double, double>> rejected_;
+  size_t merged_ = 0, dropped_ = 0;
+  std::vector<Eigen::Vector3d> buf_;
+  std::vector<double> times_;
+};
+
+}  // namespace wearmap

@@ -1,0 +1,140 @@
+#include "wearmap/mapping/outputs.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <system_error>
+
+#include "wearmap/core/atomic_file.hpp"
+#include "wearmap/core/error.hpp"
+#include "wearmap/io/cloud_io.hpp"
+#include "wearmap/io/tum.hpp"
+
+namespace fs = std::filesystem;
+
+namespace wearmap {
+
+void prepare_output_dir(const fs::path& out, bool force) {
+  std::error_code ec;
+  if (fs::exists(out, ec)) {
+    if (!fs::is_directory(out, ec)) throw usage_error(out.string(), "--out exists and is not a directory");
+    if (!fs::is_empty(out, ec) && !force)
+      throw usage_error(out.string(), "--out exists and is not empty (use --force to write into it)");
+  }
+  fs::create_directories(out, ec);
+  if (ec) throw Error(out.string(), "cannot create the output directory: " + ec.message());
+}
+
+void write_cloud_atomic(const fs::path& path, const PointCloud& cloud) {
+  const fs::path tmp = path.parent_path() / (".tmp-" + path.stem().string() + path.extension().string());
+  try {
+    write_cloud(tmp, cloud);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw Error(path.string(), "cannot rename the written map into place");
+  }
+}
+
+std::string frames_csv(const RunResult& r) {
+  std::ostringstream o;
+  o << "index,time,rmse_m,rmse_prev_m,inlier_rmse_m,fitness,iterations,converged,score,min_eigenvalue,"
+       "condition_number,ms,read_ms,eval_ms,map_ms,points,flags\n";
+  auto num = [&](double v, int prec) {
+    if (std::isnan(v)) o << "";
+    else o << std::setprecision(prec) << v;
+  };
+  for (const auto& f : r.frames) {
+    o << f.index << ',' << std::fixed << std::setprecision(6) << f.t << std::defaultfloat << ',';
+    num(f.rmse_m, 6); o << ',';
+    num(f.rmse_prev_m, 6); o << ',';
+    num(f.inlier_rmse_m, 6); o << ',';
+    num(f.fitness, 5); o << ',';
+    o << f.iterations << ',' << (f.converged ? 1 : 0) << ',';
+    num(f.score, 6); o << ',';
+    num(f.min_eigenvalue, 6); o << ',';
+    num(f.condition_number, 6); o << ',';
+    num(f.ms, 4); o << ',';
+    num(f.read_ms, 4); o << ',';
+    num(f.eval_ms, 4); o << ',';
+    num(f.map_ms, 4); o << ',';
+    o << f.points << ',' << f.flags << '\n';
+  }
+  return o.str();
+}
+
+namespace {
+nlohmann::ordered_json ate_json(const AteResult& a) {
+  return {{"pairs", a.pairs}, {"rmse_m", a.rmse_m}, {"mean_m", a.mean_m}, {"median_m", a.median_m},
+          {"max_m", a.max_m}, {"rot_rmse_deg", a.rot_rmse_deg}};
+}
+}  // namespace
+
+std::string summary_json(const RunResult& r) {
+  using J = nlohmann::ordered_json;
+  const RunStats& s = r.stats;
+  J j;
+  j["input"] = r.input;
+  j["input_kind"] = r.input_kind;
+  j["interrupted"] = r.interrupted;
+  j["config"] = J::parse(to_json(r.config));
+  j["sweeps"] = {{"read", s.sweeps}, {"registered", s.registered}, {"skipped", s.skipped},
+                 {"flagged", s.flagged}, {"recovered", s.recovered}, {"fallback", s.fallback},
+                 {"secondary_merged", s.secondary_sweeps - s.secondary_skipped},
+                 {"secondary_dropped", s.secondary_skipped}};
+  j["relative_accuracy"] = {{"avg_rmse_m", s.avg_rmse_m}, {"min_rmse_m", s.min_rmse_m},
+                            {"avg_rmse_prev_m", s.avg_rmse_prev_m}, {"min_rmse_prev_m", s.min_rmse_prev_m},
+                            {"avg_inlier_rmse_m", s.avg_inlier_rmse_m}, {"avg_fitness", s.avg_fitness}};
+  const double n = s.registered ? double(s.registered) : 1.0;
+  j["timing"] = {{"recording_s", s.recording_s}, {"wall_s", s.wall_s}, {"registration_s", s.registration_s},
+                 {"registration_ms_per_sweep", 1000.0 * s.registration_s / n},
+                 {"read_s", s.read_s}, {"map_s", s.map_s}, {"eval_s", s.eval_s},
+                 {"wall_ms_per_sweep", 1000.0 * s.wall_s / (s.sweeps ? s.sweeps : 1)},
+                 {"realtime_factor", s.realtime_factor}};
+  j["memory"] = {{"peak_rss_mb", s.peak_rss_mb}, {"ndt_voxels", s.ndt_voxels}, {"ndt_memory_mb", s.ndt_memory_mb},
+                 {"output_map_memory_mb", s.output_map_memory_mb}};
+  j["map_points"] = s.map_points;
+  const RunEvaluation& e = r.evaluation;
+  if (e.has_groundtruth) {
+    J rpe = J::array();
+    for (const auto& p : e.rpe)
+      rpe.push_back({{"delta_m", p.delta_m}, {"pairs", p.pairs}, {"trans_rmse_m", p.trans_rmse_m},
+                     {"trans_percent", p.trans_percent}, {"rot_rmse_deg", p.rot_rmse_deg}});
+    j["trajectory_accuracy"] = {{"ate_se3_aligned", ate_json(e.ate_aligned)}, {"ate_unaligned", ate_json(e.ate_raw)},
+                                {"rpe", rpe}};
+  }
+  if (e.has_reference) {
+    J checks = J::array();
+    for (const auto& c : e.reference.checks)
+      checks.push_back({{"name", c.name}, {"reference_m", c.reference_m}, {"measured_m", c.measured_m},
+                        {"error_m", c.error_m}, {"ok", c.ok}, {"wall_rms_a_m", c.a.rms_m}, {"wall_rms_b_m", c.b.rms_m}});
+    j["reference_accuracy"] = {{"rmse_m", e.reference.rmse_m}, {"max_abs_m", e.reference.max_abs_m},
+                               {"ok", e.reference.ok_count}, {"via_groundtruth_alignment", e.reference_via_groundtruth},
+                               {"checks", checks}};
+  }
+  J flagged = J::array();
+  for (const auto& f : r.frames)
+    if (!f.flags.empty()) flagged.push_back({{"index", f.index}, {"flags", f.flags}});
+  j["flagged_sweeps"] = flagged;
+  j["warnings"] = r.warnings;
+  return j.dump(2) + "\n";
+}
+
+void write_run_outputs(const RunResult& r, const fs::path& out) {
+  write_tum(out / "trajectory.tum", r.trajectory);
+  std::stringstream ss(r.config.map_formats);
+  std::string fmt;
+  while (std::getline(ss, fmt, ',')) write_cloud_atomic(out / ("map." + fmt), r.map);
+  write_file_atomic(out / "frames.csv", frames_csv(r));
+  write_run_report(r, out);
+  write_file_atomic(out / "summary.json", summary_json(r));  // last: its presence marks a complete run
+}
+
+}  // namespace wearmap

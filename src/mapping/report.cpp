@@ -1,0 +1,112 @@
+// report.html of one run: settings, summary, per-sweep RMSE graph, map views, accuracy, health.
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "wearmap/mapping/outputs.hpp"
+#include "wearmap/report/html.hpp"
+#include "wearmap/report/render.hpp"
+
+namespace fs = std::filesystem;
+
+namespace wearmap {
+namespace {
+
+std::string fmt(double v, int prec = 4) {
+  if (std::isnan(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+}  // namespace
+
+void write_run_report(const RunResult& r, const fs::path& out) {
+  const RunStats& s = r.stats;
+  HtmlReport h("wearmap run: " + r.input);
+  h.heading("wearmap run", 1);
+  h.paragraph("Input: " + r.input + " (" + r.input_kind + "). Mode " + r.config.mode + ", registration " +
+              r.config.registration + ", IMU " + r.config.imu + " (" + r.config.imu_mode + "), deskew " +
+              r.config.deskew + ".");
+  if (r.interrupted)
+    h.paragraph("INTERRUPTED: the run was stopped early; the outputs cover the sweeps registered so far.");
+  h.heading("Summary");
+  const double n = s.registered ? double(s.registered) : 1.0;
+  h.table({"measure", "value"},
+          {{"sweeps read / registered / skipped", std::to_string(s.sweeps) + " / " + std::to_string(s.registered) +
+                                                      " / " + std::to_string(s.skipped)},
+           {"flagged / recovered / fallback", std::to_string(s.flagged) + " / " + std::to_string(s.recovered) + " / " +
+                                                  std::to_string(s.fallback)},
+           {"average RMSE (m)", fmt(s.avg_rmse_m)},
+           {"min RMSE (m)", fmt(s.min_rmse_m)},
+           {"average RMSE vs previous sweep (m)", fmt(s.avg_rmse_prev_m)},
+           {"average inlier RMSE (m) / fitness", fmt(s.avg_inlier_rmse_m) + " / " + fmt(s.avg_fitness, 3)},
+           {"recording (s) / wall (s)", fmt(s.recording_s, 2) + " / " + fmt(s.wall_s, 2)},
+           {"registration per sweep (ms)", fmt(1000.0 * s.registration_s / n, 2)},
+           {"evaluation total (s)", fmt(s.eval_s, 2)},
+           {"realtime factor", fmt(s.realtime_factor, 1)},
+           {"peak memory (MB)", fmt(s.peak_rss_mb, 1)},
+           {"map points", std::to_string(s.map_points)},
+           {"other-LiDAR sweeps merged / dropped", std::to_string(s.secondary_sweeps - s.secondary_skipped) + " / " +
+                                                        std::to_string(s.secondary_skipped)}});
+  ChartSeries rmse{"RMSE to the " + std::string(r.config.mode == "scan-to-map" ? "map" : "previous sweep"), {}, {}};
+  ChartSeries prev{"RMSE to the previous sweep", {}, {}};
+  for (const auto& f : r.frames) {
+    if (!std::isnan(f.rmse_m)) rmse.x.push_back(double(f.index)), rmse.y.push_back(f.rmse_m);
+    if (!std::isnan(f.rmse_prev_m)) prev.x.push_back(double(f.index)), prev.y.push_back(f.rmse_prev_m);
+  }
+  h.heading("Per-sweep RMSE");
+  h.line_chart("RMSE per sweep", "sweep", "RMSE (m)", {rmse, prev});
+
+  if (!r.map.empty()) {
+    RenderOptions top;
+    top.view = View::Top;
+    top.trajectory = &r.trajectory;
+    render_png(out / "map_top.png", r.map, top);
+    RenderOptions side;
+    side.view = View::Side;
+    render_png(out / "map_side.png", r.map, side);
+    h.heading("Map");
+    h.image("map_top.png", "Top view (height colours) with the trajectory");
+    h.image("map_side.png", "Side view");
+  }
+  const RunEvaluation& e = r.evaluation;
+  if (e.has_reference) {
+    h.heading("Reference distances (absolute accuracy)");
+    if (e.reference_via_groundtruth)
+      h.paragraph("No rig.initial_pose: the map was placed in the reference frame with the SE(3) trajectory alignment.");
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& c : e.reference.checks)
+      rows.push_back({c.name, fmt(c.reference_m), c.ok ? fmt(c.measured_m) : "-", c.ok ? fmt(c.error_m) : "-",
+                      fmt(c.a.rms_m) + " / " + fmt(c.b.rms_m)});
+    rows.push_back({"RMSE", "", "", fmt(e.reference.rmse_m), ""});
+    h.table({"distance", "reference (m)", "measured (m)", "error (m)", "wall thickness rms (m)"}, rows);
+  }
+  if (e.has_groundtruth) {
+    h.heading("Trajectory accuracy");
+    h.table({"measure", "RMSE (m)", "max (m)", "rotation RMSE (deg)"},
+            {{"ATE (SE(3)-aligned)", fmt(e.ate_aligned.rmse_m), fmt(e.ate_aligned.max_m), fmt(e.ate_aligned.rot_rmse_deg, 3)},
+             {"ATE (unaligned)", fmt(e.ate_raw.rmse_m), fmt(e.ate_raw.max_m), fmt(e.ate_raw.rot_rmse_deg, 3)}});
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& p : e.rpe)
+      rows.push_back({fmt(p.delta_m, 1), std::to_string(p.pairs), fmt(p.trans_rmse_m), fmt(p.trans_percent, 3),
+                      fmt(p.rot_rmse_deg, 3)});
+    h.table({"RPE over (m)", "pairs", "translation RMSE (m)", "translation (%)", "rotation RMSE (deg)"}, rows);
+  }
+  h.heading("Flagged sweeps");
+  std::vector<std::vector<std::string>> flagged;
+  for (const auto& f : r.frames)
+    if (!f.flags.empty())
+      flagged.push_back({std::to_string(f.index), fmt(f.t, 3), f.flags, fmt(f.rmse_m), std::to_string(f.iterations)});
+  if (flagged.empty()) h.paragraph("None.");
+  else h.table({"sweep", "time (s)", "flags", "RMSE (m)", "iterations"}, flagged);
+  for (const auto& w : r.warnings) h.paragraph("Warning: " + w);
+  h.heading("Settings");
+  const nlohmann::ordered_json cfg = nlohmann::ordered_json::parse(to_json(r.config));
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& [k, v] : cfg.items()) rows.push_back({k, v.dump()});
+  h.table({"setting", "value"}, rows);
+  h.write(out / "report.html");
+}
+
+}  // namespace wearmap
