@@ -3,17 +3,16 @@
 //   rs   (default) LAZRsLoader: LAS 1.0-1.4, point formats 0-10 (reads the 64-bit 1.4 point count)
 //   perf LASLoader (laz-perf): LAS <= 1.3, point formats 0-3 only
 import {readFileSync} from 'node:fs';
-import {createRequire} from 'node:module';
 import {parse} from '@loaders.gl/core';
 import {LASLoader, LAZRsLoader} from '@loaders.gl/las';
-import initLazRs from '@loaders.gl/las/dist/libs/laz-rs-wasm/laz_rs_wasm.js';
 
 const [file, which = 'rs'] = process.argv.slice(2);
-const require = createRequire(import.meta.url);
 if (which === 'rs') {
-  // Node's fetch cannot load file: URLs, so hand the wasm bytes to the initializer ourselves.
-  const wasm = require.resolve('@loaders.gl/las/dist/libs/laz-rs-wasm/laz_rs_wasm_bg.wasm');
-  await initLazRs({module_or_path: readFileSync(wasm)});
+  // Node's fetch cannot load file: URLs, so hand the wasm bytes to the initializer ourselves (the
+  // package does not export this path, hence the file URL; it is the module LAZRsLoader imports).
+  const dir = new URL('./node_modules/@loaders.gl/las/dist/libs/laz-rs-wasm/', import.meta.url);
+  const {default: initLazRs} = await import(new URL('laz_rs_wasm.js', dir));
+  await initLazRs({module_or_path: readFileSync(new URL('laz_rs_wasm_bg.wasm', dir))});
 }
 const loader = which === 'rs' ? LAZRsLoader : LASLoader;
 const bytes = readFileSync(file);
