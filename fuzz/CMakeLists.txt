@@ -4,6 +4,9 @@ file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 add_custom_target(fuzz_all)
 foreach(src ${fuzz_srcs})
   get_filename_component(name ${src} NAME_WE)
+  if(name STREQUAL "fuzz_bag" AND NOT WEARMAP_WITH_ROS)
+    continue()  # bag files need rosbag_storage; fuzz_bag_msg covers the message decoding anyway
+  endif()
   add_executable(${name} ${src})
   # Internal headers of src/io for targets that fuzz a decoder below the public file API.
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/io)

@@ -96,6 +96,71 @@ def pcaps():
     put("fuzz_vlp16_packet", "vlp16-2packets-as-dual", b"\x02" + bytes(dual))
 
 
+def ros_string(s):
+    b = s.encode()
+    return struct.pack("<I", len(b)) + b
+
+
+def ros_header(seq, t, frame):
+    return struct.pack("<III", seq, int(t), int(round((t % 1) * 1e9))) + ros_string(frame)
+
+
+def pointcloud2(seq, t, pts):
+    """sensor_msgs/PointCloud2 serialized (x y z intensity float32 + time float32, point_step 20)."""
+    fields = [("x", 0, 7), ("y", 4, 7), ("z", 8, 7), ("intensity", 12, 7), ("time", 16, 7)]
+    body = b"".join(struct.pack("<5f", *p, k * 1e-4) for k, p in enumerate(pts))
+    msg = ros_header(seq, t, "velodyne") + struct.pack("<II", 1, len(pts)) + struct.pack("<I", len(fields))
+    msg += b"".join(ros_string(n) + struct.pack("<IBI", o, d, 1) for n, o, d in fields)
+    return msg + struct.pack("<BII", 0, 20, 20 * len(pts)) + struct.pack("<I", len(body)) + body + b"\x01"
+
+
+def imu_msg(seq, t, yaw):
+    import math
+    q = (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))  # x y z w
+    cov = [0.0] * 9
+    return (ros_header(seq, t, "imu") + struct.pack("<4d", *q) + struct.pack("<9d", *cov) +
+            struct.pack("<3d", 0.01, -0.02, 0.5) + struct.pack("<9d", *cov) +
+            struct.pack("<3d", 0.1, 0.0, 9.81) + struct.pack("<9d", *cov))
+
+
+PC2_MD5, IMU_MD5 = "1158d486dd51d683ce2f1be655c3c181", "6a62c6daae103f4ff57a132d6f95cec2"
+
+
+def hdl32_points(n):
+    raw = cut_pcd(os.path.join(DATA, "hdl32-pair", "251370668.pcd"), n)
+    body = raw[raw.index(b"DATA binary\n") + 12:]
+    return [struct.unpack_from("<4f", body, 16 * i) for i in range(n)]
+
+
+def bags():
+    pts = hdl32_points(120)
+    clouds = [pointcloud2(k, 100.0 + 0.1 * k, pts[60 * k:60 * k + 60]) for k in range(2)]
+    imus = [imu_msg(k, 100.0 + 0.05 * k, 0.01 * k) for k in range(4)]
+    put("fuzz_bag_msg", "pointcloud2-hdl32-60", b"\x00" + clouds[0])
+    put("fuzz_bag_msg", "imu", b"\x01" + imus[1])
+    try:
+        import rosbag
+        import genpy
+    except ImportError:
+        print("make_seeds: no python3-rosbag, bag seeds skipped", file=sys.stderr)
+        return
+
+    def pytype(md5, text):
+        return type("Raw", (), {"_md5sum": md5, "_full_text": text})
+    pc2 = pytype(PC2_MD5, "# sensor_msgs/PointCloud2 (definition omitted in this seed)\n")
+    imu = pytype(IMU_MD5, "# sensor_msgs/Imu (definition omitted in this seed)\n")
+    for compression in ("none", "bz2", "lz4"):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "seed.bag")
+            with rosbag.Bag(path, "w", compression=compression) as bag:
+                for k, m in enumerate(imus):
+                    bag.write("/imu", ("sensor_msgs/Imu", m, IMU_MD5, imu), genpy.Time.from_sec(100.0 + 0.05 * k), raw=True)
+                for k, m in enumerate(clouds):
+                    bag.write("/velodyne_points", ("sensor_msgs/PointCloud2", m, PC2_MD5, pc2),
+                              genpy.Time.from_sec(100.0 + 0.1 * k), raw=True)
+            put("fuzz_bag", f"hdl32-2sweeps-4imu-{compression}.bag", open(path, "rb").read())
+
+
 RIG = """body_frame: backpack            # the frame whose trajectory is estimated
 lidars:
   - name: horizontal
@@ -200,4 +265,5 @@ def text():
 if __name__ == "__main__":
     clouds(sys.argv[1])
     pcaps()
+    bags()
     text()

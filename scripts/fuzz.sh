@@ -22,6 +22,10 @@ else
   for src in fuzz/fuzz_*.cpp; do targets+=("$(basename "$src" .cpp)"); done
 fi
 
+if ! command -v "${CXX:-clang++}" >/dev/null; then
+  echo "fuzz: needs clang (Debian: apt-get install clang libclang-rt-14-dev)" >&2
+  exit 1
+fi
 CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DPython3_EXECUTABLE=/usr/bin/python3 -DWEARMAP_FUZZ=ON -DWEARMAP_BUILD_TESTS=OFF \
   -DWEARMAP_BUILD_BENCH=OFF >/dev/null

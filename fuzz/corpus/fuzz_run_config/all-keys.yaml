@@ -1,0 +1,34 @@
+mode: scan-to-map
+registration: ndt
+imu: auto
+imu_mode: prealign
+deskew: auto
+deskew_iterations: 0
+min_range_m: 1.0
+max_range_m: 120.0
+body_box_min_m: [-0.5, -0.6, -2.0]
+body_box_max_m: [0.5, 0.4, 0.3]
+min_points: 200
+reg_voxel_m: 0.2
+ndt_resolution_m: 1.0
+ndt_min_points_per_voxel: 5
+ndt_neighbors: 7
+max_iterations: 30
+recovery_resolution_m: 2.0
+local_map_radius_m: 0.0
+icp_max_correspondence_m: 0.5
+icp_map_voxel_m: 0.2
+icp_target_radius_m: 40.0
+map_voxel_m: 0.02
+map_formats: las,ply
+evaluate: true
+eval_voxel_m: 0.05
+eval_radius_m: 40.0
+eval_max_correspondence_m: 0.1
+health_min_fitness: 0.5
+health_jump_m: 0.3
+health_jump_deg: 5.0
+health_imu_disagree_deg: 3.0
+health_min_eigenvalue: 0.0
+max_sweeps: 0
+num_threads: 2
