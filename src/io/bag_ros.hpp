@@ -1,0 +1,49 @@
+#pragma once
+// Internal (WEARMAP_WITH_ROS only): ROS1 bags through Debian's rosbag_storage: topics, the
+// PointCloud2 sweep stream and the Imu samples.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wearmap/io/dataset.hpp"
+#include "wearmap/io/recording.hpp"
+
+namespace rosbag {
+class Bag;
+}
+
+namespace wearmap::detail {
+
+inline constexpr const char* kPointCloud2Type = "sensor_msgs/PointCloud2";
+inline constexpr const char* kImuType = "sensor_msgs/Imu";
+
+struct BagTopic {
+  std::string name, type;
+  size_t messages = 0;
+  double begin = 0.0, end = 0.0;  // receive times (bag record times), s since epoch
+};
+
+// Opens a bag for reading; throws wearmap::Error naming the file (not a bag, truncated, unindexed).
+std::shared_ptr<rosbag::Bag> open_bag(const std::filesystem::path& path);
+std::vector<BagTopic> bag_topics(const rosbag::Bag& bag);
+
+// The topic to read: `wanted` when given (it must exist with `type`), else the only topic of that
+// type. Returns "" when optional and the bag has none. Throws listing the topics otherwise.
+std::string pick_topic(const std::filesystem::path& path, const std::vector<BagTopic>& topics,
+                       const std::string& wanted, const std::string& type, bool optional);
+
+// Sweeps of one PointCloud2 topic, streamed message by message. Sweep::t = header stamp + the
+// smallest per-point time (so cloud.time starts at 0); without per-point times, the stamp.
+std::unique_ptr<SweepStream> open_bag_sweeps(std::shared_ptr<rosbag::Bag> bag, const std::filesystem::path& path,
+                                             const std::string& topic, bool report_warnings);
+
+struct ImuReadStats {
+  size_t messages = 0, no_orientation = 0, non_finite = 0, duplicate_stamps = 0;
+  std::vector<std::string> warnings(const std::string& topic) const;
+};
+// Imu messages ordered by header stamp; messages without orientation (orientation_covariance[0]
+// == -1), with NaN / zero quaternions or a repeated stamp are skipped and counted.
+std::vector<ImuSample> read_bag_imu(const rosbag::Bag& bag, const std::string& topic, ImuReadStats& stats);
+
+}  // namespace wearmap::detail

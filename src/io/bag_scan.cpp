@@ -1,0 +1,76 @@
+// Walks the top-level records of a bag v2.0 file: <header_len><header><data_len><data>, header =
+// fields <len>name=value. Chunks (op 0x05) carry "compression" and "size" (uncompressed bytes);
+// their data is skipped with a seek, so this reads a few bytes per chunk.
+#include "bag_scan.hpp"
+
+#include <cstring>
+#include <fstream>
+
+#include "wearmap/core/error.hpp"
+
+namespace wearmap::detail {
+
+namespace {
+bool read_u32(std::ifstream& in, uint32_t& v) {
+  unsigned char b[4];
+  if (!in.read(reinterpret_cast<char*>(b), 4)) return false;
+  v = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<uint32_t>(b[3]) << 24);
+  return true;
+}
+}  // namespace
+
+BagChunkSummary scan_bag_chunks(const std::filesystem::path& bag) {
+  std::ifstream in(bag, std::ios::binary);
+  if (!in) throw Error(bag.string(), "cannot open");
+  std::string magic;
+  std::getline(in, magic);
+  if (magic.rfind("#ROSBAG V", 0) != 0) throw Error(bag.string(), "not a ROS bag (no '#ROSBAG V' line)");
+  BagChunkSummary s;
+  s.version = magic.substr(9);
+  const uint64_t file_size = std::filesystem::file_size(bag);
+  constexpr uint32_t kMaxHeader = 1u << 20;  // headers are small; larger means a damaged file
+  for (;;) {
+    uint32_t header_len = 0, data_len = 0;
+    const auto pos = static_cast<uint64_t>(in.tellg());
+    if (pos >= file_size) break;
+    if (!read_u32(in, header_len) || header_len > kMaxHeader) {
+      s.complete = false;
+      break;
+    }
+    std::string header(header_len, '\0');
+    if (!in.read(header.data(), header_len) || !read_u32(in, data_len)) {
+      s.complete = false;
+      break;
+    }
+    uint8_t op = 0;
+    std::string compression;
+    uint32_t size = 0;
+    for (size_t i = 0; i + 4 <= header.size();) {
+      uint32_t flen;
+      std::memcpy(&flen, header.data() + i, 4);
+      i += 4;
+      if (flen > header.size() - i) break;
+      const std::string field = header.substr(i, flen);
+      i += flen;
+      const size_t eq = field.find('=');
+      if (eq == std::string::npos) continue;
+      const std::string name = field.substr(0, eq), value = field.substr(eq + 1);
+      if (name == "op" && value.size() == 1) op = static_cast<uint8_t>(value[0]);
+      else if (name == "compression") compression = value;
+      else if (name == "size" && value.size() == 4) std::memcpy(&size, value.data(), 4);
+    }
+    if (op == 0x05) {
+      ++s.chunks[compression.empty() ? "none" : compression];
+      s.compressed_bytes += data_len;
+      s.uncompressed_bytes += size;
+    }
+    if (pos + 8 + header_len + static_cast<uint64_t>(data_len) > file_size) {
+      s.complete = false;
+      break;
+    }
+    in.seekg(static_cast<std::streamoff>(data_len), std::ios::cur);
+  }
+  return s;
+}
+
+}  // namespace wearmap::detail
