@@ -32,22 +32,27 @@ struct Odometry::Impl {
     return se3_exp(se3_log(V_last) * (dt / dt_last));
   }
 
-  // Motion within the sweep starting at t: translation (and rotation without IMU) from the
-  // velocity of `motion` over dt; rotation from the IMU orientation track when available.
-  SweepMotion sweep_motion(double t, const Eigen::Isometry3d& motion, double dt) const {
+  // Motion within the sweep, as T_ref_body(tau) for a point tau seconds after the sweep's first
+  // point (t_sweep), the reference being the sweep's middle t_ref: translation (and rotation without
+  // IMU) from the velocity of `motion` over dt; rotation from the IMU orientation track when
+  // available. Deskewing to the middle, not the start, matters: a velocity error then distorts the
+  // sweep symmetrically instead of shifting it, so it does not feed back into the next velocity
+  // (with the start as reference the estimate oscillates and diverges on a walk).
+  SweepMotion sweep_motion(double t_ref, double t_sweep, const Eigen::Isometry3d& motion, double dt) const {
     const Eigen::Matrix<double, 6, 1> xi = dt > 0.0 ? Eigen::Matrix<double, 6, 1>(se3_log(motion) / dt)
                                                     : Eigen::Matrix<double, 6, 1>::Zero();
     const ImuTrack* track = imu() ? setup.imu : nullptr;
-    return [xi, track, t](double tau) {
-      Eigen::Isometry3d T = se3_exp(xi * tau);
-      if (track) T.linear() = track->delta(t, t + tau);
+    const double offset = t_sweep - t_ref;
+    return [xi, track, t_ref, offset](double tau) {
+      Eigen::Isometry3d T = se3_exp(xi * (tau + offset));
+      if (track) T.linear() = track->delta(t_ref, t_ref + tau + offset);
       return T;
     };
   }
 
-  std::vector<Eigen::Vector3d> prepare(const PointCloud& body, double t, const Eigen::Isometry3d& motion,
-                                       double dt, PointCloud* deskewed) const {
-    *deskewed = setup.use_deskew && body.has_time() ? deskew(body, sweep_motion(t, motion, dt)) : body;
+  std::vector<Eigen::Vector3d> prepare(const PointCloud& body, double t, double t_sweep,
+                                       const Eigen::Isometry3d& motion, double dt, PointCloud* deskewed) const {
+    *deskewed = setup.use_deskew && body.has_time() ? deskew(body, sweep_motion(t, t_sweep, motion, dt)) : body;
     return voxel_downsample(*deskewed, setup.config.reg_voxel_m, setup.config.num_threads).xyz;
   }
 
@@ -67,7 +72,7 @@ Odometry::~Odometry() = default;
 size_t Odometry::map_voxels() const { return impl_->map.size(); }
 size_t Odometry::map_memory_bytes() const { return impl_->map.memory_bytes(); }
 
-OdometryFrame Odometry::process(double t, const PointCloud& body) {
+OdometryFrame Odometry::process(double t, double t_sweep, const PointCloud& body) {
   Impl& m = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
   OdometryFrame f;
@@ -77,7 +82,7 @@ OdometryFrame Odometry::process(double t, const PointCloud& body) {
     f.T_world_body = f.T_guess = m.setup.T_world_body0;
     if (m.imu())
       m.R_world_ground = f.T_world_body.linear() * m.setup.imu->q_ground_body(t).toRotationMatrix().transpose();
-    f.points_body = m.prepare(body, t, Eigen::Isometry3d::Identity(), 0.0, &f.deskewed_body);
+    f.points_body = m.prepare(body, t, t_sweep, Eigen::Isometry3d::Identity(), 0.0, &f.deskewed_body);
     m.map.add(f.points_body, f.T_world_body);
     m.started = true;
     m.T_prev = f.T_world_body;
@@ -93,12 +98,12 @@ OdometryFrame Odometry::process(double t, const PointCloud& body) {
   f.T_guess = m.T_prev * motion;
   const RotationPrior prior = m.rotation_prior(t);
 
-  f.points_body = m.prepare(body, t, motion, dt, &f.deskewed_body);
+  f.points_body = m.prepare(body, t, t_sweep, motion, dt, &f.deskewed_body);
   f.reg = m.map.align(f.points_body, f.T_guess, prior, false);
   // Optional re-deskew with the registered sweep-to-sweep motion, then re-register once more.
   for (int it = 0; it < m.setup.config.deskew_iterations && m.setup.use_deskew; ++it) {
     const Eigen::Isometry3d motion_est = m.T_prev.inverse() * f.reg.T_target_source;
-    f.points_body = m.prepare(body, t, motion_est, dt, &f.deskewed_body);
+    f.points_body = m.prepare(body, t, t_sweep, motion_est, dt, &f.deskewed_body);
     f.reg = m.map.align(f.points_body, f.reg.T_target_source, prior, false);
   }
   HealthInput h{&f.reg, f.T_guess, f.reg.T_target_source, m.T_prev, R_imu};

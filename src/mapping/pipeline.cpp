@@ -135,8 +135,9 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       builder.emplace(c.map_voxel_m, use_deskew);
     }
     const double duration = sweep_duration(sweep.cloud, lidar_config(0).rate_hz);
-    // Without deskewing the registered pose is the sweep's average one: stamp it mid-sweep.
-    const double t_ref = sweep.t + (use_deskew || !sweep.cloud.has_time() ? 0.0 : 0.5 * duration);
+    // The pose of a sweep is at its middle (deskewing references the middle; without deskewing the
+    // registered pose is the sweep's average one anyway).
+    const double t_ref = sweep.t + (sweep.cloud.has_time() ? 0.5 * duration : 0.0);
     fr.t = t_ref;
     if (body.size() < static_cast<size_t>(c.min_points) || (!r.trajectory.empty() && t_ref <= r.trajectory.end_time())) {
       fr.flags = "skipped";
@@ -146,7 +147,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       r.frames.push_back(fr);
       continue;
     }
-    OdometryFrame f = odometry->process(t_ref, body);
+    OdometryFrame f = odometry->process(t_ref, sweep.t, body);
     fr.has_pose = true;
     fr.T_world_body = f.T_world_body;
     fr.ms = f.ms;

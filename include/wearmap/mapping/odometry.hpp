@@ -43,9 +43,9 @@ class Odometry {
  public:
   explicit Odometry(const OdometrySetup& setup);
   ~Odometry();
-  // t_s: the sweep's reference time (its first point when deskewing); body: prepared sweep with
-  // per-point times relative to t_s when deskewing.
-  OdometryFrame process(double t_s, const PointCloud& body);
+  // t_ref_s: the sweep's reference time (its middle when points carry times); t_sweep_s: its first
+  // point; body: prepared sweep, per-point times relative to t_sweep_s. The pose is at t_ref_s.
+  OdometryFrame process(double t_ref_s, double t_sweep_s, const PointCloud& body);
   size_t map_voxels() const;      // NDT voxels (scan-to-map) or ICP map points
   size_t map_memory_bytes() const;
 

@@ -1,0 +1,141 @@
+// Integration: the real CLI on a short simulated walk (wearmap simulate), checked against the
+// simulator's ground truth and reference distances.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "wearmap/io/cloud_io.hpp"
+#include "wearmap/io/tum.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Cmd {
+  int code = -1;
+  std::string out;  // stdout + stderr
+};
+
+Cmd sh(const std::string& args) {
+  const std::string cmd = std::string(WEARMAP_CLI) + " " + args + " 2>&1";
+  Cmd r;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+size_t count_lines(const fs::path& p) {
+  std::ifstream in(p);
+  std::string l;
+  size_t n = 0;
+  while (std::getline(in, l)) n += !l.empty();
+  return n;
+}
+
+class PipelineCli : public ::testing::Test {
+ protected:
+  static fs::path root;
+  static fs::path dataset;
+  static void SetUpTestSuite() {
+    root = fs::temp_directory_path() / ("wearmap_pipeline_test_" + std::to_string(::getpid()));
+    fs::remove_all(root);
+    fs::create_directories(root);
+    dataset = root / "walk";
+    const Cmd c = sh("simulate --out " + dataset.string() + " --duration 10 --seed 5");
+    ASSERT_EQ(c.code, 0) << c.out;
+  }
+  static void TearDownTestSuite() { fs::remove_all(root); }
+};
+fs::path PipelineCli::root, PipelineCli::dataset;
+
+// Tolerances: ATE (SE(3)-aligned) < 3 cm, reference distances RMSE < 1.5 cm (the paper: 13.1 cm).
+TEST_F(PipelineCli, ScanToMapWithImuIsAccurateAndWritesParsableOutputs) {
+  const fs::path out = root / "run";
+  const Cmd c = sh("run " + dataset.string() + " --out " + out.string());
+  ASSERT_EQ(c.code, 0) << c.out;
+  for (const char* f : {"trajectory.tum", "map.las", "map.ply", "frames.csv", "summary.json", "report.html",
+                        "map_top.png", "map_side.png"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const nlohmann::json s = read_json(out / "summary.json");
+  const size_t sweeps = s["sweeps"]["read"].get<size_t>();
+  EXPECT_GE(sweeps, 95u);
+  EXPECT_EQ(count_lines(out / "frames.csv"), sweeps + 1) << "header + one row per sweep";
+  const wearmap::Trajectory traj = wearmap::read_tum(out / "trajectory.tum");
+  EXPECT_EQ(traj.size(), s["sweeps"]["registered"].get<size_t>());
+  const wearmap::PointCloud map = wearmap::read_cloud(out / "map.las");
+  EXPECT_EQ(map.size(), s["map_points"].get<size_t>());
+  EXPECT_EQ(s["config"]["mode"], "scan-to-map");
+  EXPECT_EQ(s["config"]["imu"], "on");
+  EXPECT_EQ(s["config"]["deskew"], "on");
+  const double ate = s["trajectory_accuracy"]["ate_se3_aligned"]["rmse_m"];
+  EXPECT_LT(ate, 0.03) << "ATE (m)";
+  const double ref = s["reference_accuracy"]["rmse_m"];
+  EXPECT_GT(s["reference_accuracy"]["ok"].get<int>(), 0);
+  EXPECT_LT(ref, 0.015) << "reference distances RMSE (m)";
+  EXPECT_GT(s["sweeps"]["secondary_merged"].get<int>(), 80) << "the inclined LiDAR is merged";
+}
+
+TEST_F(PipelineCli, CompareReproducesTheOrderingOfTable4) {
+  const fs::path out = root / "compare";
+  const Cmd c = sh("compare " + dataset.string() + " --out " + out.string() + " --max-sweeps 60");
+  ASSERT_EQ(c.code, 0) << c.out;
+  EXPECT_TRUE(fs::exists(out / "table.md"));
+  EXPECT_TRUE(fs::exists(out / "report.html"));
+  std::ifstream in(out / "table.csv");
+  std::string header, line;
+  std::getline(in, header);
+  std::map<std::string, std::vector<std::string>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<std::string> cells;
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    rows[cells[0]] = cells;
+  }
+  ASSERT_EQ(rows.size(), 4u) << header;
+  for (const auto& [name, r] : rows) EXPECT_TRUE(fs::exists(out / name / "trajectory.tum")) << name;
+  // Column 10 is ATE (header: case,mode,imu,avg_rmse_m,min_rmse_m,avg_rmse_prev_m,...,flagged,ate_m).
+  ASSERT_NE(header.find("ate_m"), std::string::npos);
+  const double s2m = std::stod(rows["scan-to-map_imu-on"][10]);
+  const double s2s = std::stod(rows["scan-to-scan_imu-on"][10]);
+  EXPECT_LT(s2m, 0.03) << "scan-to-map + IMU ATE (m)";
+  EXPECT_LT(s2m, s2s) << "scan-to-map must beat scan-to-scan (ATE)";
+  EXPECT_LT(std::stod(rows["scan-to-map_imu-on"][5]), std::stod(rows["scan-to-scan_imu-on"][5]))
+      << "avg RMSE vs previous sweep";
+}
+
+TEST_F(PipelineCli, BadInputExitsWithOneLine) {
+  Cmd c = sh("run " + (root / "missing").string() + " --out " + (root / "o1").string());
+  EXPECT_EQ(c.code, 1) << c.out;
+  EXPECT_EQ(std::count(c.out.begin(), c.out.end(), '\n'), 1) << c.out;
+  EXPECT_NE(c.out.find("wearmap: error:"), std::string::npos);
+
+  fs::create_directories(root / "full");
+  std::ofstream(root / "full" / "x") << "x";
+  c = sh("run " + dataset.string() + " --out " + (root / "full").string());
+  EXPECT_EQ(c.code, 2) << c.out;
+  EXPECT_NE(c.out.find("not empty"), std::string::npos) << c.out;
+
+  std::ofstream(root / "bad.yaml") << "mode: scan-to-map\nvoxel_size: 0.1\n";
+  c = sh("run " + dataset.string() + " --out " + (root / "o2").string() + " --config " + (root / "bad.yaml").string());
+  EXPECT_EQ(c.code, 1) << c.out;
+  EXPECT_NE(c.out.find("voxel_size"), std::string::npos) << c.out;
+  EXPECT_EQ(std::count(c.out.begin(), c.out.end(), '\n'), 1) << c.out;
+
+  c = sh("run " + dataset.string() + " --out " + (root / "o3").string() + " --mode sideways");
+  EXPECT_EQ(c.code, 2) << c.out;
+}
