@@ -85,7 +85,7 @@ void draw_legend(Raster& img, const RenderInfo& info, bool metres, Rgb ink) {
   img.fill_rect(m + len_px - 2, y_bar - 4, m + len_px - 1, y_bar + 7, ink);
   img.text(m + len_px + 8, y_bar - 5, label(len_m) + " m", ink);
   // Colour bar with its range, if there is room right of the scale bar.
-  const int cb_w = 160, cb_x = img.width - m - cb_w;
+  const int cb_w = 260, cb_x = img.width - m - cb_w;
   if (cb_x < m + len_px + 8 + Raster::text_width(label(len_m) + " m") + 16) return;
   for (int x = 0; x < cb_w; ++x) img.fill_rect(cb_x + x, y_bar - 8, cb_x + x, y_bar - 1, turbo_rgb(x / double(cb_w - 1)));
   const std::string lo = label(info.value_lo) + (metres ? " m" : ""), hi = label(info.value_hi) + (metres ? " m" : "");

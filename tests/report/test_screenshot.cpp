@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
 #include <set>
 
 #include "png_read.hpp"
@@ -58,5 +59,6 @@ TEST(Screenshot, ReportRendersInChromium) {
     }
   EXPECT_GT(non_white, size_t(img.width) * size_t(img.height) / 100) << "screenshot is (nearly) blank";
   EXPECT_GT(colours.size(), 50u);
-  fs::remove_all(dir);
+  if (std::getenv("WEARMAP_KEEP_TEST_OUTPUT")) std::cout << "kept " << dir << "\n";  // to look at it
+  else fs::remove_all(dir);
 }
