@@ -2,6 +2,11 @@
 // (format_columns.hpp): mapping file fields onto PointCloud attributes and back.
 #include "wearmap/io/cloud_io.hpp"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -60,7 +65,7 @@ PointCloud assemble_cloud(const std::vector<SourceColumn>& columns, size_t n, co
                           size_t* dropped) {
   PointCloud cloud;
   cloud.xyz.resize(n);
-  std::vector<double> tmp(n);
+  std::vector<double> tmp;  // only for the integer attributes
   bool have[3] = {false, false, false};
   for (const SourceColumn& c0 : columns) {
     if (c0.count != 1 || c0.name == "_" || c0.name.empty()) continue;
@@ -68,13 +73,13 @@ PointCloud assemble_cloud(const std::vector<SourceColumn>& columns, size_t n, co
     const std::string key = lower(c.name);
     if ((key == "x" || key == "y" || key == "z") && !have[key[0] - 'x']) {
       const int k = key[0] - 'x';
-      decode_column<double>(c, n, tmp.data());
-      for (size_t i = 0; i < n; ++i) cloud.xyz[i][k] = tmp[i];
+      if (n > 0) decode_column<double>(c, n, cloud.xyz[0].data() + k, 3);  // straight into the Vector3d array
       have[k] = true;
     } else if ((key == "intensity" || key == "scalar_intensity") && cloud.intensity.empty()) {
       cloud.intensity.resize(n);
       decode_column<float>(c, n, cloud.intensity.data());
     } else if (key == "ring" && cloud.ring.empty()) {
+      tmp.resize(n);
       decode_column<double>(c, n, tmp.data());
       cloud.ring.resize(n);
       for (size_t i = 0; i < n; ++i) cloud.ring[i] = clamp_round<uint16_t>(tmp[i]);
@@ -83,6 +88,7 @@ PointCloud assemble_cloud(const std::vector<SourceColumn>& columns, size_t n, co
       cloud.time.resize(n);
       decode_column<double>(c, n, cloud.time.data());
     } else if (key == "sweep" && cloud.sweep.empty()) {
+      tmp.resize(n);
       decode_column<double>(c, n, tmp.data());
       cloud.sweep.resize(n);
       for (size_t i = 0; i < n; ++i) cloud.sweep[i] = clamp_round<uint32_t>(tmp[i]);
@@ -276,6 +282,33 @@ void split_ws(std::string_view line, std::vector<std::string_view>& out) {
   }
 }
 
+MappedFile::MappedFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(path, "is a directory, not a file");
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw Error(path, std::string("cannot open: ") + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    void* p = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
+    if (p != MAP_FAILED) {
+      map_ = p;
+      size_ = static_cast<size_t>(st.st_size);
+      ::madvise(p, size_, MADV_SEQUENTIAL);
+    }
+  }
+  ::close(fd);
+  if (map_) {
+    view_ = std::string_view(static_cast<const char*>(map_), size_);
+  } else {
+    fallback_ = load_bytes(path);
+    view_ = fallback_;
+  }
+}
+
+MappedFile::~MappedFile() {
+  if (map_) ::munmap(map_, size_);
+}
+
 void commit_bytes(const std::string& path, const std::string& bytes) { write_file_atomic(path, bytes); }
 
 }  // namespace io
@@ -296,7 +329,8 @@ std::string format_from_extension(const std::filesystem::path& path) {
 PointCloud read_cloud(const std::filesystem::path& path, ReadStats* stats) {
   const std::string format = format_from_extension(path);
   const std::string p = path.string();
-  const std::string bytes = io::load_bytes(p);
+  const io::MappedFile file(p);
+  const std::string_view bytes = file.bytes();
   ReadStats local;
   ReadStats& st = stats ? *stats : local;
   st = ReadStats{};

@@ -71,6 +71,23 @@ bool store_text_value(std::string_view tok, NumType t, uint8_t* dst);
 
 // Whole file into memory (fread, no stream copies); throws Error naming the file.
 std::string load_bytes(const std::string& path);
+
+// A read-only memory map of a whole file (no copy; pages come from the page cache). Falls back to
+// load_bytes() when the file cannot be mapped. Throws Error naming the file.
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& path);
+  ~MappedFile();
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  std::string_view bytes() const { return view_; }
+
+ private:
+  void* map_ = nullptr;
+  size_t size_ = 0;
+  std::string fallback_;
+  std::string_view view_;
+};
 // Parses a whole token as a double (accepts nan / inf); false on junk.
 bool parse_double(std::string_view s, double& out);
 // Splits on spaces / tabs / '\r' (empty tokens dropped).
@@ -89,17 +106,17 @@ inline T load_raw(const uint8_t* p, bool swap) {
   return v;
 }
 
-// out[i] = Out(raw_i * scale + offset) for i < n, one typed loop per column.
+// out[i * out_stride] = Out(raw_i * scale + offset) for i < n, one typed loop per column.
 template <typename Out>
-void decode_column(const SourceColumn& c, size_t n, Out* out) {
+void decode_column(const SourceColumn& c, size_t n, Out* out, size_t out_stride = 1) {
   auto run = [&](auto tag) {
     using T = decltype(tag);
     const uint8_t* p = c.base;
     if (c.scale == 1.0 && c.offset == 0.0) {
-      for (size_t i = 0; i < n; ++i, p += c.stride) out[i] = static_cast<Out>(load_raw<T>(p, c.swap));
+      for (size_t i = 0; i < n; ++i, p += c.stride) out[i * out_stride] = static_cast<Out>(load_raw<T>(p, c.swap));
     } else {
       for (size_t i = 0; i < n; ++i, p += c.stride)
-        out[i] = static_cast<Out>(static_cast<double>(load_raw<T>(p, c.swap)) * c.scale + c.offset);
+        out[i * out_stride] = static_cast<Out>(static_cast<double>(load_raw<T>(p, c.swap)) * c.scale + c.offset);
     }
   };
   switch (c.type) {

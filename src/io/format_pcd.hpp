@@ -2,6 +2,7 @@
 // Internal: the PCD header as PCL writes it (VERSION 0.7; 0.5/0.6 headers without TYPE / COUNT /
 // WIDTH / HEIGHT / POINTS lines get PCL's defaults).
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "format_columns.hpp"
@@ -27,6 +28,6 @@ struct PcdHeader {
 };
 
 // Throws Error(path:line, reason) on anything PCL would not accept.
-PcdHeader parse_pcd_header(const std::string& path, const std::string& bytes);
+PcdHeader parse_pcd_header(const std::string& path, std::string_view bytes);
 
 }  // namespace wearmap::io

@@ -3,24 +3,25 @@
 // Readers get the whole file in memory; they throw wearmap::Error(path [+ ":line" / " byte N"],
 // reason). Writers build the file in memory and write it through AtomicFile.
 #include <string>
+#include <string_view>
 
 #include "wearmap/io/cloud_io.hpp"
 
 namespace wearmap::io {
 
-PointCloud read_pcd(const std::string& path, const std::string& bytes, ReadStats& stats);
+PointCloud read_pcd(const std::string& path, std::string_view bytes, ReadStats& stats);
 void write_pcd(const std::string& path, const PointCloud& cloud, const WriteOptions& options);
 
-PointCloud read_ply(const std::string& path, const std::string& bytes, ReadStats& stats);
+PointCloud read_ply(const std::string& path, std::string_view bytes, ReadStats& stats);
 void write_ply(const std::string& path, const PointCloud& cloud, const WriteOptions& options);
 
-PointCloud read_las(const std::string& path, const std::string& bytes, ReadStats& stats);
+PointCloud read_las(const std::string& path, std::string_view bytes, ReadStats& stats);
 void write_las(const std::string& path, const PointCloud& cloud, const WriteOptions& options);
 
-PointCloud read_kitti(const std::string& path, const std::string& bytes, ReadStats& stats);
+PointCloud read_kitti(const std::string& path, std::string_view bytes, ReadStats& stats);
 void write_kitti(const std::string& path, const PointCloud& cloud, const WriteOptions& options);
 
-PointCloud read_text_cloud(const std::string& path, const std::string& bytes, ReadStats& stats);
+PointCloud read_text_cloud(const std::string& path, std::string_view bytes, ReadStats& stats);
 void write_text_cloud(const std::string& path, const PointCloud& cloud, const WriteOptions& options);
 
 // Writes bytes to path atomically (temp name + rename).

@@ -7,7 +7,7 @@
 
 namespace wearmap::io {
 
-PointCloud read_kitti(const std::string& path, const std::string& bytes, ReadStats& stats) {
+PointCloud read_kitti(const std::string& path, std::string_view bytes, ReadStats& stats) {
   if (bytes.size() % 16 != 0)
     throw Error(path + " byte " + std::to_string(bytes.size() - bytes.size() % 16),
                 "KITTI .bin size " + std::to_string(bytes.size()) + " is not a multiple of 16 (float32 x y z intensity)");

@@ -10,14 +10,14 @@
 namespace wearmap::io {
 namespace {
 template <typename T>
-T get(const std::string& b, size_t at) {
+T get(std::string_view b, size_t at) {
   T v;
   std::memcpy(&v, b.data() + at, sizeof(T));
   return v;
 }
 }  // namespace
 
-PointCloud read_las(const std::string& path, const std::string& bytes, ReadStats& stats) {
+PointCloud read_las(const std::string& path, std::string_view bytes, ReadStats& stats) {
   if (bytes.size() < 4 || bytes.compare(0, 4, "LASF") != 0) throw Error(path + " byte 0", "no 'LASF' signature (not a LAS file)");
   if (bytes.size() < las::kHeader12) throw Error(path + " byte " + std::to_string(bytes.size()), "LAS header is truncated");
   const int major = get<uint8_t>(bytes, las::kVersionMajor), minor = get<uint8_t>(bytes, las::kVersionMinor);

@@ -23,7 +23,7 @@ bool printable(std::string_view line) {
 
 }  // namespace
 
-PcdHeader parse_pcd_header(const std::string& path, const std::string& bytes) {
+PcdHeader parse_pcd_header(const std::string& path, std::string_view bytes) {
   PcdHeader h;
   std::vector<std::string> names;
   std::vector<size_t> sizes;

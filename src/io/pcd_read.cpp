@@ -20,7 +20,7 @@ size_t checked_bytes(const std::string& path, const PcdHeader& h) {
   return h.points * h.point_size;
 }
 
-std::vector<uint8_t> parse_ascii(const std::string& path, const std::string& bytes, const PcdHeader& h) {
+std::vector<uint8_t> parse_ascii(const std::string& path, std::string_view bytes, const PcdHeader& h) {
   size_t values_per_point = 0;
   for (const auto& f : h.fields) values_per_point += f.count;
   std::vector<uint8_t> aos;
@@ -57,7 +57,7 @@ std::vector<uint8_t> parse_ascii(const std::string& path, const std::string& byt
   return aos;
 }
 
-uint32_t u32_at(const std::string& bytes, size_t at) {
+uint32_t u32_at(std::string_view bytes, size_t at) {
   uint32_t v;
   std::memcpy(&v, bytes.data() + at, 4);
   return v;
@@ -65,7 +65,7 @@ uint32_t u32_at(const std::string& bytes, size_t at) {
 
 }  // namespace
 
-PointCloud read_pcd(const std::string& path, const std::string& bytes, ReadStats& stats) {
+PointCloud read_pcd(const std::string& path, std::string_view bytes, ReadStats& stats) {
   const PcdHeader h = parse_pcd_header(path, bytes);
   stats.encoding = h.data;
   stats.points_in_file = h.points;
@@ -96,11 +96,15 @@ PointCloud read_pcd(const std::string& path, const std::string& bytes, ReadStats
       throw Error(at_byte(path, h.data_offset), "binary_compressed data is truncated: " + std::to_string(comp) +
                                                     " compressed bytes declared, " + std::to_string(avail - 8) + " present");
     if (need > 0 && comp == 0) throw Error(at_byte(path, h.data_offset), "binary_compressed size is 0 for a non-empty cloud");
-    buffer.resize(need);
+    // Decode into a per-thread buffer reused across reads (sweep after sweep): first-touch page
+    // faults on a fresh buffer cost more than the LZF decoding itself. Big clouds get their own.
+    thread_local std::vector<uint8_t> scratch;
+    std::vector<uint8_t>& out = need <= (size_t{256} << 20) ? scratch : buffer;
+    if (out.size() < need) out.resize(need);
     std::string why;
-    if (!lzf_decompress(data + 8, comp, buffer.data(), need, &why))
+    if (!lzf_decompress(data + 8, comp, out.data(), need, &why))
       throw Error(path, why + " (data starts at file byte " + std::to_string(h.data_offset + 8) + ")");
-    data = buffer.data();
+    data = out.data();
     field_major = true;
   }
 

@@ -55,7 +55,7 @@ size_t list_count(const uint8_t* p, NumType t, bool swap) {
 
 // Token stream over an ascii body, with line numbers for messages.
 struct Tokens {
-  const std::string& s;
+  std::string_view s;
   size_t pos;
   int line;
   bool next(std::string_view& out) {
@@ -73,7 +73,7 @@ struct Tokens {
 
 }  // namespace
 
-PointCloud read_ply(const std::string& path, const std::string& bytes, ReadStats& stats) {
+PointCloud read_ply(const std::string& path, std::string_view bytes, ReadStats& stats) {
   if (bytes.compare(0, 4, "ply\n") != 0 && bytes.compare(0, 5, "ply\r\n") != 0)
     throw Error(path + ":1", "does not start with 'ply' (not a PLY file)");
   std::vector<Element> elements;

@@ -39,7 +39,7 @@ std::string column_name(std::string_view s) {
 
 }  // namespace
 
-PointCloud read_text_cloud(const std::string& path, const std::string& bytes, ReadStats& stats) {
+PointCloud read_text_cloud(const std::string& path, std::string_view bytes, ReadStats& stats) {
   char delim = 0;
   std::vector<std::string> names;
   std::vector<std::vector<double>> values;

@@ -107,8 +107,9 @@ void decode_vlp16_packet(const uint8_t* data, size_t size, const VelodyneConfig&
     if (blk[0] != 0xFF || blk[1] != 0xEE)
       throw Error("", "block " + std::to_string(b) + " does not start with the flag 0xFFEE");
     out.azimuth[b] = u16(blk + 2);
-    if (out.azimuth[b] >= 36000)
-      throw Error("", "block " + std::to_string(b) + " has azimuth " + std::to_string(out.azimuth[b]) + " (>= 36000)");
+    // 36000 (= 360.00 deg) occurs in real captures just before the wrap; more is corrupt.
+    if (out.azimuth[b] > 36000)
+      throw Error("", "block " + std::to_string(b) + " has azimuth " + std::to_string(out.azimuth[b]) + " (> 36000)");
   }
   std::memcpy(&out.toh_us, data + kBlocks * kBlockBytes, 4);  // little-endian hosts (x86, ARM)
   out.return_mode = data[1204];

@@ -40,7 +40,9 @@ void SweepSplitter::add(const VelodynePacket& packet, size_t packet_number, std:
   size_t next_point = 0;
   const auto& pts = packet.points;
   for (int b = 0; b < 12; ++b) {
-    const int shifted = (packet.azimuth[b] - split_cdeg_ + 36000) % 36000;
+    // In [0, 36000]: a raw 36000 stays above the blocks before it, as in VeloView's framing.
+    int shifted = packet.azimuth[b] - split_cdeg_;
+    if (shifted < 0) shifted += 36000;
     // Crossing the split = the shifted azimuth wraps (drops by more than half a turn).
     if (last_shifted_ >= 0 && shifted < last_shifted_ - 18000) {
       if (!current_->cloud.empty()) {
