@@ -1,8 +1,15 @@
 #pragma once
 // Reading and writing point-cloud files, format chosen by extension:
-// .pcd (PCL: ascii / binary / binary_compressed), .ply (ascii / binary_little_endian),
-// .las (1.4, point format 6/7), .bin (KITTI float32 x y z intensity), .csv / .xyz / .txt (text).
+// .pcd (PCL: ascii / binary / binary_compressed), .ply (ascii / binary_little_endian; reads
+// big-endian too), .las (writes 1.4 point format 6/7 or 1.2 format 1/3; reads 1.0-1.4 formats
+// 0-10), .bin (KITTI float32 x y z intensity), .csv / .xyz / .txt (text, shortest round-trip digits).
 // Non-finite points are dropped on read and counted in ReadStats.
+// Field mapping on read: x y z; intensity (or scalar_intensity); ring; time (seconds) or t (integer
+// t = nanoseconds, Ouster); sweep; other scalar fields -> extra (rgb / rgba as the packed 32-bit
+// integer); '_' padding and COUNT > 1 fields are skipped. LAS: GPS time -> time, point source id
+// -> sweep, RGB -> extras red / green / blue. Writers store x y z as float unless a |coordinate|
+// exceeds 1e5 m (or WriteOptions::xyz_double), intensity float, ring uint16, time double, sweep
+// uint32, extras double. LAS stores round(intensity) clamped to 0..65535 (no rescaling).
 #include <Eigen/Core>
 #include <filesystem>
 #include <optional>
