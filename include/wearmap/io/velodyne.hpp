@@ -68,13 +68,13 @@ struct VelodynePacket {
   uint32_t toh_us = 0;      // timestamp, microseconds past the hour (of the first firing)
   uint8_t return_mode = 0;  // 0x37 strongest, 0x38 last, 0x39 dual
   uint8_t product_id = 0;   // 0x22 VLP-16 (early firmware reports 0x21)
-  std::array<uint16_t, 12> azimuth{};  // per block, 0.01 deg
+  std::array<uint16_t, 12> azimuth{};  // per block, 0.01 deg, 0..36000
   std::vector<VelodynePoint> points;   // in block order; distance-0 returns already dropped
   size_t no_return = 0;                // returns with distance 0 (or below min_range_m)
 };
 
 // Decodes one data packet payload. Throws wearmap::Error("", reason) for a wrong size, a bad
-// block flag or an azimuth >= 360 deg (the caller adds file and packet number).
+// block flag or an azimuth > 360.00 deg (the caller adds file and packet number).
 void decode_vlp16_packet(const uint8_t* data, size_t size, const VelodyneConfig& config, VelodynePacket& out);
 
 // One rotation on the lidar clock.
