@@ -106,9 +106,10 @@ RegistrationResult align_icp(const IcpTarget& target, const std::vector<Eigen::V
         const Eigen::Vector3d& n = m.normals[j];
         if (n.squaredNorm() == 0.0) return;
         const double rn = n.dot(r);
-        acc.add_point(y, n * n.transpose(), rn * n, 0.5 * rn * rn, false);
+        acc.add_point(y, {n.x() * n.x(), n.x() * n.y(), n.x() * n.z(), n.y() * n.y(), n.y() * n.z(), n.z() * n.z()},
+                      rn * n, 0.5 * rn * rn, false);
       } else {
-        acc.add_point(y, Eigen::Matrix3d::Identity(), r, 0.5 * r.squaredNorm(), false);
+        acc.add_point(y, {1, 0, 0, 1, 0, 1}, r, 0.5 * r.squaredNorm(), false);
       }
     });
   };

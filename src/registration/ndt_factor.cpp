@@ -41,6 +41,8 @@ RegistrationResult align_ndt(const NdtMap& target, const std::vector<Eigen::Vect
   const NdtMap::Impl& map = target.impl();
   const NdtConstants k(map.settings.resolution_m, s.outlier_ratio);
   const int num_offsets = s.neighbors;
+  uint64_t offset_keys[27];
+  for (int o = 0; o < 27; ++o) offset_keys[o] = NdtMap::Impl::pack_offset(kOffsets[o]);
   const bool full = s.ndt_full_hessian;
   std::unique_ptr<tbb::task_arena> arena;
   if (s.num_threads > 1) arena = std::make_unique<tbb::task_arena>(s.num_threads);
@@ -53,27 +55,36 @@ RegistrationResult align_ndt(const NdtMap& target, const std::vector<Eigen::Vect
       const Eigen::Vector3d q = y + t;
       const Eigen::Vector3i c = map.coord_of(q);
       if (!NdtMap::Impl::in_range(c)) return;
-      Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+      const uint64_t key = NdtMap::Impl::pack(c);
+      Sym3 M;
       Eigen::Vector3d b = Eigen::Vector3d::Zero();
       double cost = 0.0;
       bool any = false;
       for (int o = 0; o < num_offsets; ++o) {
-        const int gi = map.find_gaussian(c + kOffsets[o]);
+        const int gi = map.find_gaussian_key(key + offset_keys[o]);
         if (gi < 0) continue;
         const NdtGaussian& G = map.gaussians[gi];
-        const Eigen::Vector3d x = q - G.mean;
+        const double x0 = q.x() - G.mean.x(), x1 = q.y() - G.mean.y(), x2 = q.z() - G.mean.z();
         const double* u = G.icov;
-        Eigen::Matrix3d C;
-        C << u[0], u[1], u[2], u[1], u[3], u[4], u[2], u[4], u[5];
-        const Eigen::Vector3d Cx = C * x;
+        const double c0 = u[0] * x0 + u[1] * x1 + u[2] * x2;  // C x
+        const double c1 = u[1] * x0 + u[3] * x1 + u[4] * x2;
+        const double c2 = u[2] * x0 + u[4] * x1 + u[5] * x2;
+        const double a = 0.5 * k.d2 * (x0 * c0 + x1 * c1 + x2 * c2);
+        // exp(-30) ~ 1e-13 of |d1|: such Gaussians contribute nothing measurable; skip the exp.
+        if (a > 30.0) continue;
         // Point score -d1 exp(-d2/2 x^T C x) (eq. 6.9); we minimize its negative, whose gradient
         // w.r.t. q is w C x with w = -d1 d2 exp(...) > 0 (d1 < 0), Hessian w (C - d2 Cx Cx^T).
-        const double e = std::exp(-0.5 * k.d2 * x.dot(Cx));
+        const double e = std::exp(-a);
         const double w = -k.d1 * k.d2 * e;
         cost += k.d1 * e;
-        b += w * Cx;
-        M += w * C;
-        if (full) M.noalias() -= (w * k.d2) * Cx * Cx.transpose();
+        b.x() += w * c0, b.y() += w * c1, b.z() += w * c2;
+        M.xx += w * u[0], M.xy += w * u[1], M.xz += w * u[2];
+        M.yy += w * u[3], M.yz += w * u[4], M.zz += w * u[5];
+        if (full) {
+          const double wd = w * k.d2;
+          M.xx -= wd * c0 * c0, M.xy -= wd * c0 * c1, M.xz -= wd * c0 * c2;
+          M.yy -= wd * c1 * c1, M.yz -= wd * c1 * c2, M.zz -= wd * c2 * c2;
+        }
         any = true;
       }
       if (any) acc.add_point(y, M, b, cost, full);

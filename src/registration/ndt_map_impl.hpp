@@ -60,10 +60,14 @@ struct NdtMap::Impl {
     return (c.cast<double>().array() + 0.5) * settings.resolution_m;
   }
 
+  // Packed key difference of a neighbour offset (no carries: keys stay inside the biased range).
+  static uint64_t pack_offset(const Eigen::Vector3i& d) {
+    return uint64_t((int64_t(d.x()) << 42) + (int64_t(d.y()) << 21) + int64_t(d.z()));
+  }
   // Index of the Gaussian of voxel c, or -1 (no voxel, no Gaussian, or out of range).
-  int find_gaussian(const Eigen::Vector3i& c) const {
+  int find_gaussian(const Eigen::Vector3i& c) const { return in_range(c) ? find_gaussian_key(pack(c)) : -1; }
+  int find_gaussian_key(uint64_t key) const {
     if (slots.empty()) return -1;
-    const uint64_t key = pack(c);
     for (size_t i = home(key);; i = (i + 1) & mask) {
       const Slot& s = slots[i];
       if (s.key == key) return s.gaussian;

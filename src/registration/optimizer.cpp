@@ -103,16 +103,18 @@ RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationS
     const double data_cost_new = lin_new.cost;
     add_prior(prior, T_new, &lin_new);
     ++iterations;
-    // A step is "small" only if it is also nearly undamped (lambda <= 1 at most doubles the
-    // diagonal): a tiny step forced by heavy damping says nothing about being at the minimum.
-    const bool small = xi.tail<3>().norm() < s.translation_eps_m && xi.head<3>().norm() < s.rotation_eps_rad &&
-                       lambda <= 1.5;
+    // Termination: the step is below BOTH thresholds. An accepted step counts only if it is nearly
+    // undamped (lambda <= 1 at most doubles the diagonal): a tiny step forced by heavy damping says
+    // nothing about being at the minimum, and the next iterations would lower lambda and move on.
+    // A rejected step below the thresholds counts at any lambda: the cost rises even along a step
+    // that small, so the estimate is stuck within eps (NDT's cost is only piecewise smooth: points
+    // crossing voxel faces change their neighbour sets, so its minimum often sits at such a kink).
+    const bool small = xi.tail<3>().norm() < s.translation_eps_m && xi.head<3>().norm() < s.rotation_eps_rad;
     if (lin_new.num_valid > 0 && lin_new.cost <= lin.cost) {
       T = T_new, lin = std::move(lin_new), data_cost = data_cost_new;
+      if (small && lambda <= 1.5) converged = true;
       lambda = std::max(lambda * 0.1, 1e-8);
-      if (small) converged = true;
     } else {
-      // Rejected: a tiny step that still does not decrease the cost means we sit at the minimum.
       lambda *= 10.0;
       if (small) converged = true;
     }

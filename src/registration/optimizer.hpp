@@ -25,31 +25,49 @@ namespace wearmap {
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
+// Symmetric 3x3 matrix, upper triangle: xx xy xz yy yz zz.
+struct Sym3 {
+  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+};
+
 struct Linearization {
-  Matrix6d H = Matrix6d::Zero();
+  Matrix6d H = Matrix6d::Zero();  // only the upper triangle is accumulated; finish() mirrors it
   Vector6d g = Vector6d::Zero();
   double cost = 0.0;
   size_t num_valid = 0;
 
-  // Adds one point's factor output (see the file comment). Only the needed blocks are formed.
-  void add_point(const Eigen::Vector3d& y, const Eigen::Matrix3d& M, const Eigen::Vector3d& b, double cost_i,
+  // Adds one point's factor output (see the file comment), written out on the upper triangles:
+  // with A = [y]x M (rows a_i), H_wv += A, H_ww += A [y]x^T whose row i is (y x a_i)^T.
+  void add_point(const Eigen::Vector3d& y, const Sym3& M, const Eigen::Vector3d& b, double cost_i,
                  bool second_order) {
-    Eigen::Matrix3d Y;  // [y]x
-    Y << 0, -y.z(), y.y(), y.z(), 0, -y.x(), -y.y(), y.x(), 0;
-    const Eigen::Matrix3d YM = Y * M;
-    H.block<3, 3>(0, 0).noalias() -= YM * Y;  // [y]x M [y]x^T = -[y]x M [y]x
-    H.block<3, 3>(0, 3) += YM;
-    H.block<3, 3>(3, 3) += M;
-    if (second_order) {
-      H.block<3, 3>(0, 0).noalias() += 0.5 * (y * b.transpose() + b * y.transpose());
-      H.block<3, 3>(0, 0).diagonal().array() -= b.dot(y);
+    const double Mf[3][3] = {{M.xx, M.xy, M.xz}, {M.xy, M.yy, M.yz}, {M.xz, M.yz, M.zz}};
+    double A[3][3];  // [y]x M: column j is y x M_j
+    for (int j = 0; j < 3; ++j) {
+      A[0][j] = y.y() * Mf[2][j] - y.z() * Mf[1][j];
+      A[1][j] = y.z() * Mf[0][j] - y.x() * Mf[2][j];
+      A[2][j] = y.x() * Mf[1][j] - y.y() * Mf[0][j];
+    }
+    for (int i = 0; i < 3; ++i) {
+      // (y x a_i): row i of A [y]x^T; only columns j >= i are needed.
+      const double c0 = y.y() * A[i][2] - y.z() * A[i][1];
+      const double c1 = y.z() * A[i][0] - y.x() * A[i][2];
+      const double c2 = y.x() * A[i][1] - y.y() * A[i][0];
+      const double c[3] = {c0, c1, c2};
+      for (int j = i; j < 3; ++j) H(i, j) += c[j];
+      for (int j = 0; j < 3; ++j) H(i, 3 + j) += A[i][j];
+    }
+    H(3, 3) += M.xx, H(3, 4) += M.xy, H(3, 5) += M.xz, H(4, 4) += M.yy, H(4, 5) += M.yz, H(5, 5) += M.zz;
+    if (second_order) {  // (y b^T + b y^T)/2 - (b.y) I
+      const double by = b.dot(y);
+      for (int i = 0; i < 3; ++i)
+        for (int j = i; j < 3; ++j) H(i, j) += 0.5 * (y(i) * b(j) + b(i) * y(j)) - (i == j ? by : 0.0);
     }
     g.head<3>() += y.cross(b);
     g.tail<3>() += b;
     cost += cost_i;
     ++num_valid;
   }
-  void finish() { H.block<3, 3>(3, 0) = H.block<3, 3>(0, 3).transpose(); }
+  void finish() { H.triangularView<Eigen::StrictlyLower>() = H.transpose(); }
   Linearization& operator+=(const Linearization& o) {
     H += o.H, g += o.g, cost += o.cost, num_valid += o.num_valid;
     return *this;

@@ -38,10 +38,11 @@ inline Scene corridor_scene() {
   return s;
 }
 
-// Flat floor only (degenerate: x, y and yaw are unconstrained).
-inline std::vector<Eigen::Vector3d> floor_points(int n, uint32_t seed) {
+// Flat floor only (degenerate: x, y and yaw are unconstrained as long as the source patch lies
+// well inside the target patch, so that no patch border is matched).
+inline std::vector<Eigen::Vector3d> floor_points(int n, uint32_t seed, double half_extent_m = 6.0) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-6.0, 6.0);
+  std::uniform_real_distribution<double> u(-half_extent_m, half_extent_m);
   std::vector<Eigen::Vector3d> pts;
   for (int i = 0; i < n; ++i) pts.emplace_back(u(rng), u(rng), -1.5);
   return pts;

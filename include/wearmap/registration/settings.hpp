@@ -40,8 +40,8 @@ struct RegistrationSettings {
   int normal_neighbors = 10;      // point-to-plane: k for target normals
   // Optimizer and termination: stop when the step is below BOTH thresholds.
   int max_iterations = 40;
-  double translation_eps_m = 1e-4;
-  double rotation_eps_rad = 1e-5;
+  double translation_eps_m = 1e-3;  // 1 mm: far below LiDAR registration accuracy
+  double rotation_eps_rad = 1e-4;   // 0.006 deg
   int num_threads = 1;
   RotationPrior prior;
 };

@@ -1,0 +1,106 @@
+// NdtMap against brute force: voxel statistics, Gaussians, incremental add, bounded map.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <map>
+#include <random>
+
+#include "../../src/registration/ndt_map_impl.hpp"
+#include "wearmap/core/error.hpp"
+#include "wearmap/registration/ndt_map.hpp"
+
+namespace wearmap {
+namespace {
+
+std::vector<Eigen::Vector3d> random_points(int n, double extent, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-extent, extent);
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < n; ++i) pts.emplace_back(u(rng), u(rng), 0.3 * u(rng));
+  return pts;
+}
+
+// Brute-force Gaussians keyed by voxel coordinate.
+std::map<std::array<int, 3>, std::vector<Eigen::Vector3d>> bucket(const std::vector<Eigen::Vector3d>& pts, double res) {
+  std::map<std::array<int, 3>, std::vector<Eigen::Vector3d>> b;
+  for (const auto& p : pts) {
+    const Eigen::Vector3i c = (p / res).array().floor().cast<int>();
+    b[{c.x(), c.y(), c.z()}].push_back(p);
+  }
+  return b;
+}
+
+void expect_matches_brute_force(const NdtMap& map, const std::vector<Eigen::Vector3d>& pts) {
+  const auto& m = map.impl();
+  const auto buckets = bucket(pts, m.settings.resolution_m);
+  EXPECT_EQ(map.num_voxels(), buckets.size());
+  size_t gaussians = 0;
+  for (const auto& [key, vp] : buckets) {
+    const int gi = m.find_gaussian(Eigen::Vector3i(key[0], key[1], key[2]));
+    if (int(vp.size()) < m.settings.min_points_per_voxel) {
+      EXPECT_EQ(gi, -1);
+      continue;
+    }
+    ASSERT_GE(gi, 0);
+    ++gaussians;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& p : vp) mean += p;
+    mean /= double(vp.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& p : vp) cov += (p - mean) * (p - mean).transpose();
+    cov /= double(vp.size() - 1);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    Eigen::Vector3d ev = es.eigenvalues().cwiseMax(m.settings.eigen_clamp_ratio * es.eigenvalues()(2));
+    const Eigen::Matrix3d icov = es.eigenvectors() * ev.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+    const NdtGaussian& G = m.gaussians[gi];
+    EXPECT_LT((G.mean - mean).norm(), 1e-9);
+    const double u[6] = {icov(0, 0), icov(0, 1), icov(0, 2), icov(1, 1), icov(1, 2), icov(2, 2)};
+    for (int k = 0; k < 6; ++k) EXPECT_NEAR(G.icov[k], u[k], 1e-6 * icov.norm());
+  }
+  EXPECT_EQ(map.num_gaussians(), gaussians);
+}
+
+TEST(NdtMap, GaussiansMatchBruteForceAtSeveralResolutions) {
+  const auto pts = random_points(20000, 5.0, 1);
+  for (double res : {0.3, 1.0, 3.0}) {
+    NdtMap map({res, 5, 1e-2});
+    map.add(pts);
+    expect_matches_brute_force(map, pts);
+  }
+}
+
+TEST(NdtMap, IncrementalAddEqualsBatchAndThreadsDoNotMatter) {
+  const auto pts = random_points(20000, 5.0, 2);
+  NdtMap inc({1.0, 5, 1e-2});
+  for (size_t i = 0; i < pts.size(); i += 3000)
+    inc.add(std::vector<Eigen::Vector3d>(pts.begin() + i, pts.begin() + std::min(pts.size(), i + 3000)), 2);
+  expect_matches_brute_force(inc, pts);
+}
+
+TEST(NdtMap, RemoveOutsideKeepsOnlyNearVoxels) {
+  const auto pts = random_points(20000, 5.0, 3);
+  NdtMap map({1.0, 5, 1e-2});
+  map.add(pts);
+  const size_t before = map.num_voxels();
+  const size_t removed = map.remove_outside(Eigen::Vector3d(2, 0, 0), 3.0);
+  EXPECT_GT(removed, 0u);
+  EXPECT_EQ(map.num_voxels(), before - removed);
+  std::vector<Eigen::Vector3d> kept;
+  for (const auto& p : pts) {
+    const Eigen::Vector3d c = ((p / 1.0).array().floor() + 0.5).matrix();
+    if ((c - Eigen::Vector3d(2, 0, 0)).norm() <= 3.0) kept.push_back(p);
+  }
+  expect_matches_brute_force(map, kept);
+  map.add(random_points(100, 1.0, 4));  // still usable after compaction
+  EXPECT_GT(map.num_gaussians(), 0u);
+}
+
+TEST(NdtMap, RejectsBadSettingsAndFarPoints) {
+  EXPECT_THROW(NdtMap({0.0, 5, 1e-2}), Error);
+  EXPECT_THROW(NdtMap({1.0, 2, 1e-2}), Error);
+  NdtMap map({0.3, 5, 1e-2});
+  EXPECT_THROW(map.add({Eigen::Vector3d(1e6, 0, 0)}), Error);  // beyond 2^20 voxels of 0.3 m
+}
+
+}  // namespace
+}  // namespace wearmap
