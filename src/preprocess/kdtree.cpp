@@ -20,9 +20,10 @@ struct PointsAdaptor {
 using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>,
                                                   PointsAdaptor, 3, size_t>;
 
-// Leaf size 12: bench_preprocess measured leaf sizes 8..32 for 1-NN queries on a 1M-point cloud;
-// 10-16 were within a few percent of each other, larger leaves slowed queries down.
-constexpr size_t kLeafSize = 12;
+// Leaf size 16: bench_preprocess (BM_LeafSize*, 1M-point map, 100k near-surface 1-NN queries)
+// measured 4..32; CPU-time medians were 184-341 ms, 16-32 the fastest, and larger leaves build
+// faster (docs/bench/preprocess.md). 16 sits in that flat region.
+constexpr size_t kLeafSize = 16;
 
 }  // namespace
 

@@ -27,8 +27,15 @@ std::string html_escape(const std::string& text) {
 HtmlReport::HtmlReport(std::string title) : title_(std::move(title)) {}
 
 void HtmlReport::heading(const std::string& text, int level) {
-  const std::string h = "h" + std::to_string(std::clamp(level, 1, 6));
-  parts_.push_back("<" + h + ">" + html_escape(text) + "</" + h + ">");
+  const char d = static_cast<char>('0' + std::clamp(level, 1, 6));
+  std::string s = "<h";
+  s += d;
+  s += '>';
+  s += html_escape(text);
+  s += "</h";
+  s += d;
+  s += '>';
+  parts_.push_back(std::move(s));
 }
 
 void HtmlReport::paragraph(const std::string& text) { parts_.push_back("<p>" + html_escape(text) + "</p>"); }

@@ -87,7 +87,7 @@ std::string render_svg_line_chart(const std::string& title, const std::string& x
     std::string pts;
     for (size_t i = 0; i < std::min(series[k].x.size(), series[k].y.size()); ++i)
       if (std::isfinite(series[k].x[i]) && std::isfinite(series[k].y[i]))
-        pts += (pts.empty() ? "" : " ") + px(X(series[k].x[i])) + "," + px(Y(series[k].y[i]));
+        pts.append(pts.empty() ? "" : " ").append(px(X(series[k].x[i]))).append(",").append(px(Y(series[k].y[i])));
     s += "<polyline class=\"series\" fill=\"none\" stroke=\"" + colour + "\" stroke-width=\"1.8\" points=\"" + pts +
          "\"><title>" + html_escape(series[k].name) + "</title></polyline>\n";
     const double ly = H - 14;
