@@ -12,6 +12,7 @@
 
 #include "wearmap/core/error.hpp"
 #include "bag_msgs.hpp"
+#include "bag_scan.hpp"
 #include "wearmap/io/bag.hpp"
 
 namespace wearmap::detail {
@@ -39,6 +40,10 @@ void message_bytes(const rosbag::MessageInstance& m, const char* type, const cha
 std::shared_ptr<rosbag::Bag> open_bag(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(path.string(), "no such bag file");
+  // rosbag_storage allocates whatever record length the file declares (a damaged length of 4 GB
+  // means a 4 GB allocation, found by fuzz_bag): check every record fits in the file first.
+  if (!scan_bag_chunks(path).complete)
+    throw Error(path.string(), "damaged or truncated bag: a record runs past the end of the file");
   auto bag = std::make_shared<rosbag::Bag>();
   try {
     bag->open(path.string(), rosbag::bagmode::Read);
