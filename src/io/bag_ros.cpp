@@ -42,8 +42,13 @@ std::shared_ptr<rosbag::Bag> open_bag(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(path.string(), "no such bag file");
   // rosbag_storage allocates whatever record length the file declares (a damaged length of 4 GB
   // means a 4 GB allocation, found by fuzz_bag): check every record fits in the file first.
-  if (!scan_bag_chunks(path).complete)
-    throw Error(path.string(), "damaged or truncated bag: a record runs past the end of the file");
+  bool complete = true;
+  try {
+    complete = scan_bag_chunks(path).complete;
+  } catch (const Error&) {  // not a bag at all: rosbag's own message below
+  }
+  if (!complete)
+    throw Error(path.string(), "not a readable ROS1 bag: damaged or truncated (a record runs past the end of the file)");
   auto bag = std::make_shared<rosbag::Bag>();
   try {
     bag->open(path.string(), rosbag::bagmode::Read);
