@@ -84,6 +84,8 @@ struct YamlReader {
 RunConfig load_run_config(const std::filesystem::path& path, const RunConfig& base) {
   const std::string file = path.string();
   YAML::Node root;
+  std::error_code ec;  // LoadFile reads a directory as an empty file: defaults, silently
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(file, "cannot read the config file (not a file)");
   try {
     root = YAML::LoadFile(file);
   } catch (const YAML::BadFile&) {
@@ -97,6 +99,8 @@ RunConfig load_run_config(const std::filesystem::path& path, const RunConfig& ba
   YamlReader reader{file, root, {}};
   visit_fields(c, reader);
   for (const auto& kv : root) {
+    // A non-scalar key ('? [a, b]') would make as<std::string>() throw a YAML exception.
+    if (!kv.first.IsScalar()) throw Error(where_of(file, kv.first), "setting names must be plain words");
     const std::string key = kv.first.as<std::string>();
     if (!reader.known.count(key)) throw Error(where_of(file, kv.first), "unknown key '" + key + "'");
   }
