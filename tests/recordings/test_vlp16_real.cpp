@@ -8,7 +8,10 @@
 #include <sstream>
 
 #include "helpers.hpp"
+#include "wearmap/core/pose.hpp"
 #include "wearmap/io/velodyne.hpp"
+#include "wearmap/preprocess/filters.hpp"
+#include "wearmap/registration/registration.hpp"
 
 using namespace wearmap;
 
@@ -128,4 +131,25 @@ TEST(Vlp16Real, RingsTimesAndSweepClock) {
   // at 1415069209.556942 (first record), and sweep 0 begins within the first rotation.
   EXPECT_GT(sweeps[0].t, 1415069209.556);
   EXPECT_LT(sweeps[0].t, 1415069209.556942 + 0.05);
+}
+
+// The capture is static: consecutive sweeps registered with NDT give the identity within the
+// noise, |t| < 2 cm and angle < 0.2 deg, from identity and from a 10 cm / 2 deg perturbed guess.
+TEST(Vlp16Real, ConsecutiveStaticSweepsRegisterToIdentityWithin2cmAnd0_2deg) {
+  if (!std::filesystem::exists(rectest::shared_pcap())) GTEST_SKIP();
+  const auto sweeps = decode_all(PcapOptions{});
+  RegistrationSettings s;
+  s.resolution_m = 0.5;
+  s.coarse_resolutions_m = {1.5};
+  s.num_threads = 2;
+  const Eigen::Isometry3d perturbed =
+      pose_from_xyz_rpy_deg(Eigen::Vector3d(0.08, -0.06, 0.02), Eigen::Vector3d(0.5, -0.5, 2.0));
+  for (size_t k : {3u, 24u, 45u}) {
+    const PointCloud source = voxel_downsample(sweeps[k + 1].cloud, 0.1);
+    for (const Eigen::Isometry3d& init : {Eigen::Isometry3d(Eigen::Isometry3d::Identity()), perturbed}) {
+      const RegistrationResult r = align(sweeps[k].cloud.xyz, source.xyz, init, s);
+      EXPECT_LT(r.T_target_source.translation().norm(), 0.02) << "sweeps " << k << "-" << k + 1;
+      EXPECT_LT(rotation_angle_rad(r.T_target_source.rotation()) * 180.0 / M_PI, 0.2) << "sweeps " << k << "-" << k + 1;
+    }
+  }
 }
