@@ -28,36 +28,46 @@ Walk::Walk(std::vector<Eigen::Vector2d> route, double floor_z, const WalkConfig&
   length_ = cumulative_.back();
 }
 
-Eigen::Vector2d Walk::polyline_xy(double t) const {
-  double s = std::fmod(config_.speed_mps * t, length_);
-  if (s < 0.0) s += length_;
-  size_t i = static_cast<size_t>(std::upper_bound(cumulative_.begin(), cumulative_.end(), s) - cumulative_.begin());
-  i = std::clamp<size_t>(i, 1, route_.size()) - 1;
-  const Eigen::Vector2d& a = route_[i];
-  const Eigen::Vector2d& b = route_[(i + 1) % route_.size()];
-  const double f = (s - cumulative_[i]) / (cumulative_[i + 1] - cumulative_[i]);
-  return a + f * (b - a);
-}
-
 void Walk::smoothed_xy(double t, Eigen::Vector2d& p, Eigen::Vector2d& v) const {
   // p(t) = sum_k w_k b_k / sum_k w_k with w_k = exp(-(t - t_k)^2 / 2 sigma^2) over polyline
-  // samples b_k at t_k = k * step; differentiated in closed form (quotient rule).
+  // samples b_k at t_k = k * step; differentiated in closed form (quotient rule). The weights
+  // follow the recurrence w_{k+1} = w_k r_k, r_{k+1} = r_k q (one exp per evaluation).
   const double sigma = config_.turn_smoothing_s;
   const double inv_var = 1.0 / (sigma * sigma);
   const long k0 = static_cast<long>(std::floor((t - kKernelSigmas * sigma) / kGridStep_s));
   const long k1 = static_cast<long>(std::ceil((t + kKernelSigmas * sigma) / kGridStep_s));
+  const double h = kGridStep_s;
+  double u = t - static_cast<double>(k0) * h;  // t - t_k
+  double w = std::exp(-0.5 * u * u * inv_var);
+  double r = std::exp((u * h - 0.5 * h * h) * inv_var);
+  const double q = std::exp(-h * h * inv_var);
+  // Polyline position advanced incrementally along the arc length.
+  double s = std::fmod(config_.speed_mps * static_cast<double>(k0) * h, length_);
+  if (s < 0.0) s += length_;
+  size_t seg = static_cast<size_t>(std::upper_bound(cumulative_.begin(), cumulative_.end(), s) - cumulative_.begin());
+  seg = std::clamp<size_t>(seg, 1, route_.size()) - 1;
+  const double ds = config_.speed_mps * h;
   Eigen::Vector2d num = Eigen::Vector2d::Zero(), dnum = Eigen::Vector2d::Zero();
   double den = 0.0, dden = 0.0;
   for (long k = k0; k <= k1; ++k) {
-    const double tk = static_cast<double>(k) * kGridStep_s;
-    const double u = t - tk;
-    const double w = std::exp(-0.5 * u * u * inv_var);
+    const Eigen::Vector2d& a = route_[seg];
+    const Eigen::Vector2d& b = route_[(seg + 1) % route_.size()];
+    const Eigen::Vector2d bk = a + (s - cumulative_[seg]) / (cumulative_[seg + 1] - cumulative_[seg]) * (b - a);
     const double dw = -u * inv_var * w;
-    const Eigen::Vector2d b = polyline_xy(tk);
-    num += w * b;
-    dnum += dw * b;
+    num += w * bk;
+    dnum += dw * bk;
     den += w;
     dden += dw;
+    w *= r;
+    r *= q;
+    u -= h;
+    s += ds;
+    while (s >= cumulative_[seg + 1]) {
+      if (++seg == route_.size()) {
+        seg = 0;
+        s -= length_;
+      }
+    }
   }
   p = num / den;
   v = (dnum * den - num * dden) / (den * den);

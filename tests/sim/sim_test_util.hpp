@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "wearmap/core/point_cloud.hpp"
+#include "wearmap/core/trajectory.hpp"
 #include "wearmap/io/dataset.hpp"
 #include "wearmap/sim/simulator.hpp"
 
@@ -34,22 +35,31 @@ inline bool inside(const wearmap::Box& b, const Eigen::Vector3d& x) {
   return (x.array() >= b.min.array()).all() && (x.array() <= b.max.array()).all();
 }
 
-// World points of sweep k with the true pose at each point's own time (per_point) or the pose at
-// the sweep start for all points. Points within 0.4 m of the wearer's axis (body returns) dropped.
+// World points of a sweep with the true pose at each point's own time (per_point) or the pose at
+// the sweep start for all points. Points within 0.4 m of the wearer's axis (body returns) are
+// dropped. Only points within 0.3 m of one of `keep` (a cheap pre-selection with poses
+// interpolated at 5 ms) are evaluated exactly and returned.
 struct WorldPoint {
   Eigen::Vector3d x;
   Eigen::Vector3d ray;  // unit direction from the sensor, world frame
 };
 inline void add_world_points(const wearmap::PointCloud& sweep, double t_sweep, const wearmap::sim::Walk& walk,
-                             const Eigen::Isometry3d& T_body_lidar, bool per_point, std::vector<WorldPoint>& out) {
+                             const Eigen::Isometry3d& T_body_lidar, bool per_point,
+                             const std::vector<wearmap::Box>& keep, std::vector<WorldPoint>& out) {
   const Eigen::Isometry3d T_start = walk.T_world_body(t_sweep) * T_body_lidar;
+  wearmap::Trajectory coarse;
+  for (double t = t_sweep - 0.005; t < t_sweep + 0.11; t += 0.005) coarse.push_back(t, walk.T_world_body(t));
   for (size_t i = 0; i < sweep.size(); ++i) {
     const double t = t_sweep + sweep.time[i];
+    const Eigen::Vector3d xc = (per_point ? coarse.at(t) * T_body_lidar : T_start) * sweep.xyz[i];
+    bool near = false;
+    for (const auto& b : keep)
+      near = near || ((xc.array() >= b.min.array() - 0.3).all() && (xc.array() <= b.max.array() + 0.3).all());
+    if (!near) continue;
     const Eigen::Isometry3d T_wb = walk.T_world_body(t);
     const Eigen::Isometry3d T = per_point ? T_wb * T_body_lidar : T_start;
     const Eigen::Vector3d x = T * sweep.xyz[i];
-    const Eigen::Vector2d axis = T_wb.translation().head<2>();
-    if ((x.head<2>() - axis).norm() < 0.4) continue;
+    if ((x.head<2>() - T_wb.translation().head<2>()).norm() < 0.4) continue;
     out.push_back({x, (T.rotation() * sweep.xyz[i]).normalized()});
   }
 }

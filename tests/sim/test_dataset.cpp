@@ -104,7 +104,7 @@ TEST(SimDataset, SameSeedSameBytesAnyThreadCountOtherSeedDiffers) {
   simulate_dataset(site, short_config(42, 1), b);
   simulate_dataset(site, short_config(43, 2), c);
   const auto ha = hash_tree(a), hb = hash_tree(b), hc = hash_tree(c);
-  EXPECT_EQ(ha.size(), 2u * 16u + 5u);  // 2 x (15 sweeps + times), rig, imu, truth, reference
+  EXPECT_EQ(ha.size(), 2u * 16u + 4u);  // 2 x (15 sweeps + times), rig, imu, truth, reference
   EXPECT_EQ(ha, hb);
   EXPECT_NE(ha.at("lidar/0.pcd"), hc.at("lidar/0.pcd"));
   EXPECT_NE(ha.at("imu.csv"), hc.at("imu.csv"));

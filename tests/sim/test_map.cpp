@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "sim_test_util.hpp"
 
@@ -23,11 +24,13 @@ Map build(const Site& site, const Walk& walk, uint64_t k0, uint64_t k1, bool per
   cfg.range_sigma_m = sigma;
   BodyModel body;
   Map m;
+  std::vector<Box> keep;
+  for (const auto& r : site.references) keep.insert(keep.end(), r.between.begin(), r.between.end());
   const Eigen::Isometry3d T_bl[2] = {SimConfig::default_T_body_lidar1(), SimConfig::default_T_body_lidar2()};
   for (uint64_t k = k0; k < k1; ++k)
     for (int l = 0; l < 2; ++l) {
       const PointCloud c = simulate_sweep(caster, site.boxes, walk, T_bl[l], cfg, body, k, 5, l + 1);
-      simtest::add_world_points(c, sweep_start_time(k, cfg.rate_hz), walk, T_bl[l], per_point, m.pts);
+      simtest::add_world_points(c, sweep_start_time(k, cfg.rate_hz), walk, T_bl[l], per_point, keep, m.pts);
     }
   return m;
 }
@@ -79,16 +82,34 @@ TEST(SimMap, SweepStartPosesThickenWallsDuringASuddenTurn) {
   const Site site = builtin_site("university-floor");
   const Walk walk(site.route, site.floor_z, WalkConfig{});
   // The 90 deg turn at R1's north-west corner happens at t = 2.5 s (yaw rate up to ~180 deg/s).
-  const Map per_point = build(site, walk, 21, 29, true, 0.015);
-  const Map start_only = build(site, walk, 21, 29, false, 0.015);
-  int compared = 0;
-  for (const ReferenceDistance& r : site.references)
-    for (const Box& box : r.between) {
-      const BoxFit good = fit_box(per_point, box, 0.015), skewed = fit_box(start_only, box, 0.015);
-      if (good.plane.count < 200 || skewed.plane.count < 200) continue;
-      ++compared;
-      EXPECT_GT(skewed.plane.rms, 2.0 * good.plane.rms)
-          << r.name << ": plane RMS without deskewing " << skewed.plane.rms << " m vs " << good.plane.rms;
+  // Whole walls of R1 (0.3 m slabs, clear of doors and furniture) span a wide azimuth range,
+  // i.e. tens of milliseconds of each sweep, so the motion within a sweep shows up as thickness.
+  const std::vector<std::pair<std::string, Box>> walls = {
+      {"R1 north wall", {{0.5, 9.2, 0.3}, {8.5, 9.5, 2.6}}},
+      {"R1 west wall", {{-0.15, 2.9, 0.3}, {0.15, 6.0, 2.6}}},
+      {"R1 south wall", {{2.2, 2.25, 0.3}, {6.8, 2.55, 2.6}}},
+  };
+  std::vector<Box> keep;
+  for (const auto& w : walls) keep.push_back(w.second);
+  const RayCaster caster(site.boxes);
+  LidarSimConfig cfg;
+  BodyModel body;
+  Map per_point, start_only;
+  const Eigen::Isometry3d T_bl[2] = {SimConfig::default_T_body_lidar1(), SimConfig::default_T_body_lidar2()};
+  for (uint64_t k = 21; k < 29; ++k)
+    for (int l = 0; l < 2; ++l) {
+      const PointCloud c = simulate_sweep(caster, site.boxes, walk, T_bl[l], cfg, body, k, 5, l + 1);
+      const double ts = sweep_start_time(k, cfg.rate_hz);
+      simtest::add_world_points(c, ts, walk, T_bl[l], true, keep, per_point.pts);
+      simtest::add_world_points(c, ts, walk, T_bl[l], false, keep, start_only.pts);
     }
-  EXPECT_GE(compared, 2);
+  for (const auto& [name, box] : walls) {
+    const BoxFit good = fit_box(per_point, box, cfg.range_sigma_m), skewed = fit_box(start_only, box, cfg.range_sigma_m);
+    std::cout << name << ": plane RMS " << good.plane.rms << " m with per-point poses, " << skewed.plane.rms
+              << " m with sweep-start poses (" << good.plane.count << " / " << skewed.plane.count << " points)\n";
+    ASSERT_GT(good.plane.count, 500u) << name;
+    ASSERT_GT(skewed.plane.count, 200u) << name;
+    EXPECT_LT(good.plane.rms, 1.2 * cfg.range_sigma_m) << name;
+    EXPECT_GT(skewed.plane.rms, 2.0 * good.plane.rms) << name << ": walls must thicken without deskewing";
+  }
 }

@@ -17,9 +17,11 @@ TEST(SimRaycast, BvhMatchesBruteForceOnBothBuiltinSites) {
     EXPECT_GT(caster.node_count(), site.boxes.size() / 2);
     std::mt19937_64 rng(7);
     auto u = [&](double a, double b) { return a + (b - a) * static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+    for (const auto& b : site.boxes) lo = lo.cwiseMin(b.min), hi = hi.cwiseMax(b.max);
     int hits = 0;
     for (int i = 0; i < 20000; ++i) {
-      const Eigen::Vector3d o(u(-1, 23), u(-7, 10), u(0.1, 2.9));
+      const Eigen::Vector3d o(u(lo.x(), hi.x()), u(lo.y(), hi.y()), u(0.1, 2.7));
       const Eigen::Vector3d d = Eigen::Vector3d(u(-1, 1), u(-1, 1), u(-1, 1)).normalized();
       RayHit a, b;
       const bool ha = caster.cast(o, d, 0.0, 100.0, a);

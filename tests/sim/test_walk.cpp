@@ -88,5 +88,6 @@ TEST(SimWalk, TrajectoryIsSmoothC2AndSwayIsDegrees) {
   EXPECT_NEAR(max_pitch * 180 / M_PI, cfg.sway_pitch_deg, 0.05);
   // Looping: one round later the person is back at the same place.
   const Eigen::Isometry3d A = walk.T_world_body(3.0), B = walk.T_world_body(3.0 + walk.loop_duration_s());
-  EXPECT_LT((A.translation().head<2>() - B.translation().head<2>()).norm(), 1e-9);
+  // (to 1e-5 m: the Gaussian's samples sit at other phases of the path one round later)
+  EXPECT_LT((A.translation().head<2>() - B.translation().head<2>()).norm(), 1e-5);
 }

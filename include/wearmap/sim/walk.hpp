@@ -40,8 +40,6 @@ class Walk {
   const WalkConfig& config() const { return config_; }
 
  private:
-  Eigen::Vector2d polyline_xy(double t) const;  // constant speed along the closed polyline
-
   std::vector<Eigen::Vector2d> route_;
   std::vector<double> cumulative_;  // arc length at each waypoint; back() = length_
   double length_ = 0.0;
