@@ -115,7 +115,11 @@ OdometryFrame Odometry::process(double t, double t_sweep, const PointCloud& body
     RegistrationResult fine = m.map.align(f.points_body, coarse.T_target_source, prior, false);
     HealthInput h2{&fine, f.T_guess, fine.T_target_source, m.T_prev, R_imu};
     std::vector<std::string> flags2 = judge_registration(h2, m.setup.config);
-    if (!needs_retry(flags2)) {
+    // Accepted when healthy, or when both attempts (two resolutions, two starting points) land on
+    // the same pose: then the guess was the poor one (e.g. a sudden turn without IMU).
+    const bool agree = translation_error_m(f.reg.T_target_source, fine.T_target_source) < 0.03 &&
+                       rotation_error_deg(f.reg.T_target_source, fine.T_target_source) < 0.5 && fine.converged;
+    if (!needs_retry(flags2) || agree) {
       f.reg = fine;
       f.T_world_body = fine.T_target_source;
       flags2.push_back("recovered");
@@ -126,7 +130,9 @@ OdometryFrame Odometry::process(double t, double t_sweep, const PointCloud& body
       f.flags.push_back("fallback");
     }
   }
-  if (f.added_to_map) m.map.add(f.points_body, f.T_world_body);
+  // Scan-to-scan: the next target is this sweep even after a fallback (placed at the guess), or the
+  // target would age and every later sweep fail too.
+  if (f.added_to_map || m.setup.config.mode == "scan-to-scan") m.map.add(f.points_body, f.T_world_body);
   m.V_last = m.T_prev.inverse() * f.T_world_body;
   m.dt_last = dt;
   m.T_prev = f.T_world_body;

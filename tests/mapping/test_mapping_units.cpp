@@ -70,8 +70,8 @@ TEST(RunConfig, BadValuesAreUsageErrors) {
 }
 
 // A sensor moving at constant velocity (and turning) sees static points; deskewing with the true
-// motion must put every point where the sensor at t = 0 would see it (tolerance 1 mm: the 256
-// motion samples over 0.1 s give <= 0.2 ms of time quantization).
+// motion must put every point where the sensor at t = 0 would see it (tolerance 1 mm: the 1024
+// motion samples over 0.1 s give <= 0.05 ms of time quantization, 0.5 mm at 17 m and 34 deg/s).
 TEST(Deskew, ConstantVelocityRecoversStaticScene) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> u(-10.0, 10.0), ut(0.0, 0.1);
@@ -121,7 +121,9 @@ TEST(CentroidVoxelMap, CentroidsMatchBruteForce) {
   std::map<std::array<long, 3>, std::pair<Eigen::Vector3d, int>> ref;
   for (const auto& p : pts) {
     const Eigen::Vector3d q = (p - pts[0]) / 0.25;
-    auto& e = ref[{long(std::floor(q.x())), long(std::floor(q.y())), long(std::floor(q.z()))}];
+    auto [it, inserted] = ref.try_emplace({long(std::floor(q.x())), long(std::floor(q.y())), long(std::floor(q.z()))},
+                                          Eigen::Vector3d::Zero(), 0);
+    auto& e = it->second;
     e.first += p;
     e.second++;
   }

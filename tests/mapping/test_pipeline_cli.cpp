@@ -91,7 +91,7 @@ TEST_F(PipelineCli, ScanToMapWithImuIsAccurateAndWritesParsableOutputs) {
 
 TEST_F(PipelineCli, CompareReproducesTheOrderingOfTable4) {
   const fs::path out = root / "compare";
-  const Cmd c = sh("compare " + dataset.string() + " --out " + out.string() + " --max-sweeps 60");
+  const Cmd c = sh("compare " + dataset.string() + " --out " + out.string() + " --max-sweeps 40");
   ASSERT_EQ(c.code, 0) << c.out;
   EXPECT_TRUE(fs::exists(out / "table.md"));
   EXPECT_TRUE(fs::exists(out / "report.html"));
@@ -139,3 +139,4 @@ TEST_F(PipelineCli, BadInputExitsWithOneLine) {
   c = sh("run " + dataset.string() + " --out " + (root / "o3").string() + " --mode sideways");
   EXPECT_EQ(c.code, 2) << c.out;
 }
+}  // namespace

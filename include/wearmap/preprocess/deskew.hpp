@@ -13,10 +13,10 @@ namespace wearmap {
 using SweepMotion = std::function<Eigen::Isometry3d(double t_s)>;
 
 // The motion is sampled at `samples` instants spread over the sweep's time span and each point takes
-// the nearest sample (for a 0.1 s sweep and 256 samples: 0.2 ms, i.e. 0.3 mm at 1.5 m/s and 0.03 mm
-// at 10 m range per 100 deg/s). Needs cloud.time; a cloud without times is returned unchanged.
-PointCloud deskew(const PointCloud& cloud, const SweepMotion& T_start_sensor, int samples = 256);
-void deskew_in_place(PointCloud& cloud, const SweepMotion& T_start_sensor, int samples = 256);
+// the nearest sample (for a 0.1 s sweep and 1024 samples: <= 0.05 ms, i.e. 0.08 mm at 1.5 m/s and
+// 0.9 mm at 10 m range turning 100 deg/s). Needs cloud.time; without times the cloud is unchanged.
+PointCloud deskew(const PointCloud& cloud, const SweepMotion& T_start_sensor, int samples = 1024);
+void deskew_in_place(PointCloud& cloud, const SweepMotion& T_start_sensor, int samples = 1024);
 
 // Constant velocity: the sensor moves by T_start_end over sweep_duration_s; the pose at t is
 // exp(t / duration * log(T_start_end)) (screw interpolation).
