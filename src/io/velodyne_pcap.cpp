@@ -20,7 +20,7 @@ std::vector<std::string> PcapStats::warnings() const {
   if (mixed_return_modes) w.push_back("the return mode changes within the capture");
   if (partial_sweeps_dropped)
     w.push_back("dropped " + std::to_string(partial_sweeps_dropped) +
-                " partial rotation(s) at the capture's ends (keep them with --keep-partial)");
+                " partial rotation(s) at the capture's ends (wearmap decode --keep-partial keeps them)");
   return w;
 }
 
