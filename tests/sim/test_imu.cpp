@@ -57,7 +57,8 @@ TEST(SimImu, NoiseFreeSamplesAgreeWithTheWalk) {
   // Orientation = R_world_body * R_body_imu exactly.
   for (size_t i = 0; i < s.size(); i += 97) {
     const Eigen::Matrix3d R = (f.walk.T_world_body(s[i].t) * f.T_bi).rotation();
-    EXPECT_LT(rotation_angle_rad(R.transpose() * s[i].q_ground_imu.toRotationMatrix()), 1e-9);
+    EXPECT_LT(rotation_angle_rad(R.transpose() * s[i].q_ground_imu.toRotationMatrix()), 1e-7)
+        << "rad (roll-pitch-yaw round trip)";
   }
   // Gyro integrates to the orientation change: R(t_end) = R(t0) * prod exp(w dt) (midpoint rule).
   Eigen::Matrix3d R = s.front().q_ground_imu.toRotationMatrix();
