@@ -102,11 +102,19 @@ int run(const Options& o) {
     source = voxel_downsample(source, o.voxel_m, o.threads);
     target = voxel_downsample(target, o.voxel_m, o.threads);
   }
-  if (source.empty()) throw Error(o.source, "no points");
-  if (target.empty()) throw Error(o.target, "no points");
+  // A pose has 6 degrees of freedom: fewer points cannot determine it (a 1-point cloud used to
+  // "register" to identity with exit 0).
+  constexpr size_t kMinPoints = 6;
+  if (source.size() < kMinPoints)
+    throw Error(o.source, std::to_string(source.size()) + " points (finite, after --voxel): registration needs at least 6");
+  if (target.size() < kMinPoints)
+    throw Error(o.target, std::to_string(target.size()) + " points (finite, after --voxel): registration needs at least 6");
   double target_ms = 0.0;
   const RegistrationResult r = align(target.xyz, source.xyz, T_init, s, &target_ms);
   const auto [fitness, rmse] = fitness_rmse(target.xyz, source.xyz, r.T_target_source, o.max_distance_m);
+  if (!r.converged)
+    std::cerr << "wearmap: warning: " << o.source << ": registration did not converge in " << r.iterations
+              << " iterations\n";
   const Eigen::Matrix4d M = r.T_target_source.matrix();
   if (o.json) {
     nlohmann::json j;

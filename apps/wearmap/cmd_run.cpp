@@ -106,6 +106,23 @@ cli::Runner setup(CLI::App& sub) {
     cli::install_sigint();
     const RunResult r = run_pipeline(rec, config, cli::progress_options("wearmap run"));
     if (cli::stderr_is_tty()) std::fprintf(stderr, "\n");
+    // A walk where no sweep could be registered has no map: an error, not an empty "successful" run.
+    if (r.stats.registered == 0 && !r.interrupted)
+      throw wearmap::Error(o->input, "no sweep could be registered (" + std::to_string(r.stats.sweeps) + " sweeps, " +
+                                         std::to_string(r.stats.skipped) + " skipped: too few points)");
+    // Counted skips and fallbacks are warnings on stderr (all of them are also in summary.json).
+    std::vector<std::string> warnings = rec.warnings;
+    if (!rec.imu.empty() && r.config.imu != "off") {  // IMU data that does not cover the walk
+      size_t outside = 0;
+      for (const auto& f : r.frames) outside += (f.t < rec.imu.front().t || f.t > rec.imu.back().t) ? 1 : 0;
+      if (outside)
+        warnings.push_back(std::to_string(outside) + " of " + std::to_string(r.frames.size()) +
+                           " sweeps lie outside the IMU time span [" + std::to_string(rec.imu.front().t) + ", " +
+                           std::to_string(rec.imu.back().t) + "] s: no IMU orientation for them");
+    }
+    warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
+    for (size_t i = 0; i < warnings.size() && i < 20; ++i) std::fprintf(stderr, "wearmap: warning: %s\n", warnings[i].c_str());
+    if (warnings.size() > 20) std::fprintf(stderr, "wearmap: warning: %zu more warnings in summary.json\n", warnings.size() - 20);
     write_run_outputs(r, o->out);
     const RunStats& s = r.stats;
     std::printf("%zu sweeps (%zu flagged, %zu skipped) in %.2f s (%.1fx real time), avg RMSE %.4f m, map %zu points\n",
