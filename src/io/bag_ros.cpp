@@ -44,11 +44,12 @@ std::shared_ptr<rosbag::Bag> open_bag(const std::filesystem::path& path) {
   // means a 4 GB allocation, found by fuzz_bag): check every record fits in the file first.
   bool complete = true;
   try {
-    complete = scan_bag_chunks(path).complete;
+    const BagChunkSummary scan = scan_bag_chunks(path);
+    complete = scan.complete && scan.headers_ok;
   } catch (const Error&) {  // not a bag at all: rosbag's own message below
   }
   if (!complete)
-    throw Error(path.string(), "not a readable ROS1 bag: damaged or truncated (a record runs past the end of the file)");
+    throw Error(path.string(), "not a readable ROS1 bag: damaged or truncated (a record or header field runs past its end)");
   auto bag = std::make_shared<rosbag::Bag>();
   try {
     bag->open(path.string(), rosbag::bagmode::Read);

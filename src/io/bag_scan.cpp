@@ -45,11 +45,15 @@ BagChunkSummary scan_bag_chunks(const std::filesystem::path& bag) {
     uint8_t op = 0;
     std::string compression;
     uint32_t size = 0;
-    for (size_t i = 0; i + 4 <= header.size();) {
+    size_t i = 0;
+    for (; i + 4 <= header.size();) {
       uint32_t flen;
       std::memcpy(&flen, header.data() + i, 4);
       i += 4;
-      if (flen > header.size() - i) break;
+      if (flen > header.size() - i) {
+        s.headers_ok = false;
+        break;
+      }
       const std::string field = header.substr(i, flen);
       i += flen;
       const size_t eq = field.find('=');
@@ -59,6 +63,7 @@ BagChunkSummary scan_bag_chunks(const std::filesystem::path& bag) {
       else if (name == "compression") compression = value;
       else if (name == "size" && value.size() == 4) std::memcpy(&size, value.data(), 4);
     }
+    if (i != header.size()) s.headers_ok = false;  // 1-3 stray bytes: the parser reads a length past the end
     if (op == 0x05) {
       ++s.chunks[compression.empty() ? "none" : compression];
       s.compressed_bytes += data_len;

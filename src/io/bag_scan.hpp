@@ -13,6 +13,9 @@ struct BagChunkSummary {
   std::map<std::string, size_t> chunks;       // compression ("none", "bz2", "lz4") -> chunk count
   uint64_t compressed_bytes = 0, uncompressed_bytes = 0;
   bool complete = true;                       // false when the file ends inside a record
+  // false when a record header holds a field running past the header's end (rosbag's
+  // ros::Header::parse trusts field lengths and reads past its buffer: found by fuzz_bag)
+  bool headers_ok = true;
 };
 
 // Throws wearmap::Error naming the file when it is not a bag.
