@@ -15,6 +15,8 @@
 #include "wearmap/mapping/imu_track.hpp"
 #include "wearmap/mapping/odometry.hpp"
 #include "wearmap/mapping/sweep_prep.hpp"
+#include "wearmap/core/pose.hpp"
+#include "wearmap/preprocess/filters.hpp"
 
 namespace wearmap {
 namespace {
@@ -43,6 +45,32 @@ double sweep_duration(const PointCloud& c, double rate_hz) {
     if (d > 0.0) return d;
   }
   return rate_hz > 0.0 ? 1.0 / rate_hz : 0.1;
+}
+
+// rig.initial_pose is T_world_body at the first sweep's START, but poses are stamped mid-sweep and
+// the first sweep (not deskewed: no motion known yet) anchors the map as if taken at its middle.
+// The frame the run was estimated in is therefore off by the body's motion over the first half
+// sweep (~7 cm at walking speed). Once the second pose is known that motion is estimated
+// (constant velocity over the first segment; rotation from the IMU when used) and the whole run is
+// moved by C = T0 * D * T0^-1, so the first mid-sweep pose becomes T0 * D.
+Eigen::Isometry3d anchor_correction(const Trajectory& traj, const Eigen::Isometry3d& T0, double t_sweep0,
+                                    const ImuTrack* imu) {
+  if (traj.size() < 2) return Eigen::Isometry3d::Identity();
+  const double half = traj[0].t - t_sweep0, dt = traj[1].t - traj[0].t;
+  if (half <= 0.0 || dt <= 0.0) return Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d V = traj[0].T.inverse() * traj[1].T;
+  Eigen::Isometry3d D = se3_exp(se3_log(V) * (half / dt));  // T_start_mid of the first sweep
+  if (imu && !imu->empty()) D.linear() = imu->delta(t_sweep0, traj[0].t);
+  return T0 * D * T0.inverse();
+}
+
+void apply_anchor(RunResult& r, const Eigen::Isometry3d& C) {
+  std::vector<StampedPose> poses = r.trajectory.poses();
+  for (auto& p : poses) p.T = C * p.T;
+  r.trajectory = Trajectory(std::move(poses));
+  for (auto& f : r.frames)
+    if (f.has_pose) f.T_world_body = C * f.T_world_body;
+  r.map = transformed(r.map, C);
 }
 
 void summarize(RunResult& r) {
@@ -98,7 +126,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
 
   const auto wall0 = Clock::now();
   const size_t total = rec.lidars[0]->size_hint();
-  double t_first = 0.0, t_last = 0.0;
+  double t_first = 0.0, t_last = 0.0, t_sweep0 = 0.0;
   Sweep sweep;
   for (size_t k = 0;; ++k) {
     if (options.stop && options.stop->load()) {
@@ -131,6 +159,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
         setup.imu_heading_stddev_rad = rec.rig.imu->heading_stddev_deg * M_PI / 180.0;
       }
       odometry.emplace(setup);
+      t_sweep0 = sweep.t;
       evaluator.emplace(c);
       builder.emplace(c.map_voxel_m, use_deskew);
     }
@@ -218,6 +247,8 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   builder->flush(r.trajectory, pose_sweep, true);
   r.stats.secondary_skipped = builder->secondary_dropped();
   r.map = builder->map().cloud();
+  if (rec.rig.initial_pose)
+    apply_anchor(r, anchor_correction(r.trajectory, *rec.rig.initial_pose, t_sweep0, use_imu ? &imu : nullptr));
   r.stats.map_s = ms_since(tm) / 1000.0;
   r.stats.wall_s = ms_since(wall0) / 1000.0;
   for (const auto& f : r.frames) {
