@@ -19,12 +19,13 @@ std::string fmt(double v, int prec = 4) {
   return b;
 }
 
+constexpr double kFloorPlanCutAboveTrajectoryM = 1.0;
+
 }  // namespace
 
 void write_run_report(const RunResult& r, const fs::path& out) {
   const RunStats& s = r.stats;
-  HtmlReport h("wearmap run: " + r.input);
-  h.heading("wearmap run", 1);
+  HtmlReport h("wearmap run: " + r.input);  // the title is the page's only h1
   h.paragraph("Input: " + r.input + " (" + r.input_kind + "). Mode " + r.config.mode + ", registration " +
               r.config.registration + ", IMU " + r.config.imu + " (" + r.config.imu_mode + "), deskew " +
               r.config.deskew + ".");
@@ -59,15 +60,25 @@ void write_run_report(const RunResult& r, const fs::path& out) {
   h.line_chart("RMSE per sweep", "sweep", "RMSE (m)", {rmse, prev});
 
   if (!r.map.empty()) {
+    // Floor-plan cut (like the paper's figures): indoors a plain top view shows only the ceiling.
+    double z_traj = 0.0;
+    for (const auto& p : r.trajectory.poses()) z_traj += p.T.translation().z();
+    if (!r.trajectory.empty()) z_traj /= double(r.trajectory.size());
+    const double z_cut = z_traj + kFloorPlanCutAboveTrajectoryM;
+    std::vector<size_t> below;
+    for (size_t i = 0; i < r.map.size(); ++i)
+      if (r.map.xyz[i].z() <= z_cut) below.push_back(i);
     RenderOptions top;
     top.view = View::Top;
     top.trajectory = &r.trajectory;
-    render_png(out / "map_top.png", r.map, top);
+    render_png(out / "map_top.png", below.empty() ? r.map : r.map.select(below), top);
     RenderOptions side;
     side.view = View::Side;
     render_png(out / "map_side.png", r.map, side);
     h.heading("Map");
-    h.image("map_top.png", "Top view (height colours) with the trajectory");
+    h.image("map_top.png", "Top view (height colours) with the trajectory: floor-plan cut, only points up to " +
+                               fmt(kFloorPlanCutAboveTrajectoryM, 1) + " m above the mean trajectory height (z <= " +
+                               fmt(z_cut, 2) + " m), so walls show instead of the ceiling");
     h.image("map_side.png", "Side view");
   }
   const RunEvaluation& e = r.evaluation;
