@@ -73,6 +73,20 @@ BagChunkSummary scan_bag_chunks(const std::filesystem::path& bag) {
       s.complete = false;
       break;
     }
+    if (op == 0x07 && data_len <= kMaxHeader) {  // connection record: its data is a header too
+      std::string data(data_len, '\0');
+      in.read(data.data(), data_len);
+      size_t j = 0;
+      while (j + 4 <= data.size()) {
+        uint32_t flen;
+        std::memcpy(&flen, data.data() + j, 4);
+        j += 4;
+        if (flen > data.size() - j) break;
+        j += flen;
+      }
+      if (j != data.size()) s.headers_ok = false;
+      continue;
+    }
     in.seekg(static_cast<std::streamoff>(data_len), std::ios::cur);
   }
   return s;
