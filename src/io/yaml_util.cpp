@@ -11,6 +11,8 @@ void check_keys(const std::string& file, const YAML::Node& map, std::initializer
                 const std::string& context) {
   if (!map.IsMap()) throw Error(yaml_where(file, map), context + " must be a mapping");
   for (const auto& kv : map) {
+    // A complex key ('? [a, b]' or '? k: v') would make as<std::string>() throw a raw YAML error.
+    if (!kv.first.IsScalar()) throw Error(yaml_where(file, kv.first), "keys in " + context + " must be plain names");
     const std::string key = kv.first.as<std::string>();
     bool ok = false;
     for (const char* a : allowed) ok = ok || key == a;
