@@ -60,8 +60,8 @@ TEST_F(BadClouds, CorruptAndWrongHeaders) {
 }
 
 TEST_F(BadClouds, EmptyFile) {
-  // (An empty .csv is a valid text cloud of 0 points.)
-  for (const std::string ext : {".pcd", ".ply", ".las", ".bin"}) {
+  // (An empty .csv / KITTI .bin is a valid cloud of 0 points.)
+  for (const std::string ext : {".pcd", ".ply", ".las"}) {
     const fs::path in = file("empty" + ext, "");
     expect_error(cli({"info", in.string()}), {in.string()});
   }

@@ -153,13 +153,24 @@ std::string outcome(const std::string& target, const fs::path& input) {
 
 }  // namespace
 
-TEST(FuzzRegressions, StoredCrashInputsThrowWearmapErrorOrParse) {
+class FuzzRegressions : public ::testing::Test {
+ protected:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(fs::temp_directory_path() / ("wearmap-fuzz-regr-" + std::to_string(::getpid())), ec);
+  }
+};
+
+TEST_F(FuzzRegressions, StoredCrashInputsThrowWearmapErrorOrParse) {
   const fs::path root = kSource / "tests/data/fuzz_regressions";
   size_t n = 0;
   for (const auto& dir : fs::directory_iterator(root)) {
     if (!dir.is_directory()) continue;
     const std::string target = dir.path().filename().string();
-    ASSERT_TRUE(parsers().count(target)) << "no parser known for " << dir.path();
+    if (!parsers().count(target)) {
+      EXPECT_EQ(target, "fuzz_bag") << "no parser known for " << dir.path();  // bags: WEARMAP_WITH_ROS only
+      continue;
+    }
     for (const fs::path& input : inputs_of(dir.path())) {
       SCOPED_TRACE(input.string());
       const std::string r = outcome(target, input);
@@ -172,7 +183,7 @@ TEST(FuzzRegressions, StoredCrashInputsThrowWearmapErrorOrParse) {
 
 // Each target's parser accepts the real seeds it is fuzzed from (so a target is not fuzzing an
 // always-failing path), except seeds made to exercise an error path (none so far).
-TEST(FuzzRegressions, SeedCorporaParse) {
+TEST_F(FuzzRegressions, SeedCorporaParse) {
   size_t n = 0;
   for (const auto& [target, parser] : parsers()) {
     for (const fs::path& input : inputs_of(kSource / "fuzz/corpus" / target)) {
