@@ -2,6 +2,7 @@
 
 #include <optional>
 
+#include "wearmap/core/pose.hpp"
 #include "wearmap/mapping/voxel_map.hpp"
 #include "wearmap/preprocess/filters.hpp"
 #include "wearmap/registration/registration.hpp"
@@ -78,7 +79,10 @@ RegistrationResult LocalMap::align(const std::vector<Eigen::Vector3d>& pts, cons
   // Scan-to-scan: solve T_prev_cur in the previous sweep's frame, report it in the world.
   const Eigen::Isometry3d T_prev_inv = m.T_world_prev.inverse();
   s.prior.R_target_source = m.T_world_prev.linear().transpose() * prior_world.R_target_source;
-  const Eigen::Isometry3d init = T_prev_inv * T_guess;
+  // Chained poses are re-orthonormalized: the rotation's round-off would otherwise be amplified
+  // (x3 per sweep: inverse() assumes an orthonormal rotation) until, after ~25 sweeps, the
+  // apparent sweep-to-sweep rotation is off by 4 deg and every sweep fails the IMU check.
+  const Eigen::Isometry3d init = orthonormalized((T_prev_inv * T_guess).matrix());
   RegistrationResult r;
   if (ndt && coarse) {
     NdtMap coarse_map(m.ndt_settings(m.config.recovery_resolution_m));
@@ -89,7 +93,7 @@ RegistrationResult LocalMap::align(const std::vector<Eigen::Vector3d>& pts, cons
   } else {
     r = align_icp(*m.prev_icp, pts, init, s);  // coarse: the wider correspondence distance
   }
-  r.T_target_source = m.T_world_prev * r.T_target_source;
+  r.T_target_source = orthonormalized((m.T_world_prev * r.T_target_source).matrix());
   return r;
 }
 
@@ -98,7 +102,7 @@ void LocalMap::add(const std::vector<Eigen::Vector3d>& pts_body, const Eigen::Is
   ++m.adds;
   if (!m.to_map) {
     m.prev_body = pts_body;
-    m.T_world_prev = T_world_body;
+    m.T_world_prev = orthonormalized(T_world_body.matrix());
     if (m.method == RegistrationMethod::Ndt) {
       m.prev_ndt.emplace(m.ndt_settings(m.config.ndt_resolution_m));
       m.prev_ndt->add(pts_body, m.settings.num_threads);
