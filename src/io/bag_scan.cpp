@@ -5,6 +5,8 @@
 
 #include <cstring>
 #include <fstream>
+#include <set>
+#include <vector>
 
 #include "wearmap/core/error.hpp"
 
@@ -29,6 +31,11 @@ BagChunkSummary scan_bag_chunks(const std::filesystem::path& bag) {
   s.version = magic.substr(9);
   const uint64_t file_size = std::filesystem::file_size(bag);
   constexpr uint32_t kMaxHeader = 1u << 20;  // headers are small; larger means a damaged file
+  // rosbag seeks to the bag header's index_pos and to each chunk info's chunk_pos and trusts what it
+  // finds there: they must be record starts (chunks for chunk_pos), or it reads garbage lengths.
+  std::set<uint64_t> starts, chunk_starts;
+  std::vector<uint64_t> chunk_refs;
+  uint64_t index_pos = 0;
   for (;;) {
     uint32_t header_len = 0, data_len = 0;
     const auto pos = static_cast<uint64_t>(in.tellg());
@@ -62,8 +69,12 @@ BagChunkSummary scan_bag_chunks(const std::filesystem::path& bag) {
       if (name == "op" && value.size() == 1) op = static_cast<uint8_t>(value[0]);
       else if (name == "compression") compression = value;
       else if (name == "size" && value.size() == 4) std::memcpy(&size, value.data(), 4);
+      else if (name == "index_pos" && value.size() == 8) std::memcpy(&index_pos, value.data(), 8);
+      else if (name == "chunk_pos" && value.size() == 8) chunk_refs.push_back(0), std::memcpy(&chunk_refs.back(), value.data(), 8);
     }
     if (i != header.size()) s.headers_ok = false;  // 1-3 stray bytes: the parser reads a length past the end
+    starts.insert(pos);
+    if (op == 0x05) chunk_starts.insert(pos);
     if (op == 0x05) {
       ++s.chunks[compression.empty() ? "none" : compression];
       s.compressed_bytes += data_len;
@@ -89,6 +100,9 @@ BagChunkSummary scan_bag_chunks(const std::filesystem::path& bag) {
     }
     in.seekg(static_cast<std::streamoff>(data_len), std::ios::cur);
   }
+  if (index_pos != 0 && !starts.count(index_pos)) s.headers_ok = false;
+  for (uint64_t c : chunk_refs)
+    if (!chunk_starts.count(c)) s.headers_ok = false;
   return s;
 }
 
