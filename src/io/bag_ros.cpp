@@ -45,8 +45,9 @@ std::shared_ptr<rosbag::Bag> open_bag(const std::filesystem::path& path) {
   bool complete = true;
   try {
     const BagChunkSummary scan = scan_bag_chunks(path);
-    complete = scan.complete && scan.headers_ok;
-  } catch (const Error&) {  // not a bag at all: rosbag's own message below
+    complete = scan.complete && scan.headers_ok && scan.version == "2.0";  // what the scan checked
+  } catch (const Error& e) {  // rosbag must not parse it either ('#ROSBAG#ROSBAG V2.0' overflowed in it)
+    throw Error(path.string(), "not a readable ROS1 bag: " + e.reason());
   }
   if (!complete)
     throw Error(path.string(), "not a readable ROS1 bag: damaged or truncated (a record or header field runs past its end)");
