@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -87,6 +88,11 @@ TEST_F(PipelineCli, ScanToMapWithImuIsAccurateAndWritesParsableOutputs) {
   EXPECT_GT(s["reference_accuracy"]["ok"].get<int>(), 0);
   EXPECT_LT(ref, 0.015) << "reference distances RMSE (m)";
   EXPECT_GT(s["sweeps"]["secondary_merged"].get<int>(), 80) << "the inclined LiDAR is merged";
+  std::ifstream html(out / "report.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  size_t h1 = 0;
+  for (size_t p = page.find("<h1>"); p != std::string::npos; p = page.find("<h1>", p + 1)) ++h1;
+  EXPECT_EQ(h1, 1u) << "the report's title appears once";
 }
 
 TEST_F(PipelineCli, CompareReproducesTheOrderingOfTable4) {
@@ -114,8 +120,15 @@ TEST_F(PipelineCli, CompareReproducesTheOrderingOfTable4) {
   const double s2s = std::stod(rows["scan-to-scan_imu-on"][10]);
   EXPECT_LT(s2m, 0.03) << "scan-to-map + IMU ATE (m)";
   EXPECT_LT(s2m, s2s) << "scan-to-map must beat scan-to-scan (ATE)";
-  EXPECT_LT(std::stod(rows["scan-to-map_imu-on"][5]), std::stod(rows["scan-to-scan_imu-on"][5]))
-      << "avg RMSE vs previous sweep";
+  // Table 4's avg RMSE (each case against its own target: the map / the previous sweep). Not the RMSE
+  // vs the previous sweep: scan-to-scan minimizes exactly that, so it ties with scan-to-map there
+  // (0.120 vs 0.121 m here) once it works.
+  EXPECT_LT(std::stod(rows["scan-to-map_imu-on"][3]), std::stod(rows["scan-to-scan_imu-on"][3]))
+      << "avg RMSE (Table 4)";
+  // Column 9 is flagged. Scan-to-scan used to cascade into fallbacks from ~2.7 s on (rotation
+  // round-off amplified by the chaining): on the 12 s seed-3 walk every sweep from 2.7 s on.
+  ASSERT_NE(header.find("flagged"), std::string::npos);
+  EXPECT_LE(std::stoi(rows["scan-to-scan_imu-on"][9]), 4) << "scan-to-scan + IMU flagged sweeps of 40";
 }
 
 TEST_F(PipelineCli, BadInputExitsWithOneLine) {
