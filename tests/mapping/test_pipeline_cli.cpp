@@ -126,7 +126,7 @@ TEST_F(PipelineCli, CompareReproducesTheOrderingOfTable4) {
   EXPECT_LT(std::stod(rows["scan-to-map_imu-on"][3]), std::stod(rows["scan-to-scan_imu-on"][3]))
       << "avg RMSE (Table 4)";
   // Column 9 is flagged. Scan-to-scan used to cascade into fallbacks from ~2.7 s on (rotation
-  // round-off amplified by the chaining): on the 12 s seed-3 walk every sweep from 2.7 s on.
+  // round-off amplified by the chaining): 13 of these 40 sweeps flagged before the fix (checked).
   ASSERT_NE(header.find("flagged"), std::string::npos);
   EXPECT_LE(std::stoi(rows["scan-to-scan_imu-on"][9]), 4) << "scan-to-scan + IMU flagged sweeps of 40";
 }
