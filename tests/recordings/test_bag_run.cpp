@@ -1,0 +1,98 @@
+// The bag run reproduces the dataset-folder run: a simulated walk is exported to a ROS1 bag by an
+// independent writer (scripts/make_test_bag.py, python3-rosbag), then `wearmap run` on the bag (with
+// --rig) and on the folder must give the same trajectory.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+
+#include "bag_fixture.hpp"
+#include "wearmap/core/pose.hpp"
+#include "wearmap/io/cloud_io.hpp"
+#include "wearmap/io/dataset.hpp"
+#include "wearmap/io/tum.hpp"
+
+using namespace rectest;
+using namespace wearmap;
+
+namespace {
+constexpr double kBagEpoch = 1000.0;  // bag stamps = dataset times + 1000 s (ROS time 0 is "unset")
+
+std::string num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+// lidar/*.pcd + times.txt + imu.csv -> the text layout make_test_bag.py reads.
+void export_for_bag(const fs::path& dataset, const fs::path& src) {
+  const auto files = list_sweep_files(dataset / "lidar");
+  const auto times = read_times(dataset / "lidar" / "times.txt");
+  ASSERT_EQ(files.size(), times.size());
+  std::ofstream stamps(src / "stamps.txt");
+  for (size_t k = 0; k < files.size(); ++k) {
+    const long long ns = std::llround((times[k] + kBagEpoch) * 1e9);
+    stamps << ns / 1000000000LL << " " << ns % 1000000000LL << "\n";
+    const PointCloud c = read_cloud(files[k]);
+    std::ofstream out(src / ("sweep_" + std::to_string(k) + ".csv"));
+    out << "x,y,z,intensity,ring,time\n";
+    for (size_t i = 0; i < c.size(); ++i)
+      out << num(c.xyz[i].x()) << "," << num(c.xyz[i].y()) << "," << num(c.xyz[i].z()) << "," << num(c.intensity[i])
+          << "," << c.ring[i] << "," << num(c.time[i]) << "\n";
+  }
+  std::ofstream imu(src / "imu.csv");
+  imu << "sec,nsec,qw,qx,qy,qz,wx,wy,wz,ax,ay,az,cov0\n";
+  for (const ImuSample& s : read_imu_csv(dataset / "imu.csv")) {
+    const long long ns = std::llround((s.t + kBagEpoch) * 1e9);
+    imu << ns / 1000000000LL << "," << ns % 1000000000LL;
+    for (double v : {s.q_ground_imu.w(), s.q_ground_imu.x(), s.q_ground_imu.y(), s.q_ground_imu.z(), s.gyro.x(),
+                     s.gyro.y(), s.gyro.z(), s.accel.x(), s.accel.y(), s.accel.z(), 0.0})
+      imu << "," << num(v);
+    imu << "\n";
+  }
+}
+
+int run(const std::string& args) {
+  const std::string cmd = std::string(WEARMAP_CLI) + " " + args + " >/dev/null 2>&1";
+  return std::system(cmd.c_str());
+}
+}  // namespace
+
+// The inputs are not bit-identical: the Velodyne PointCloud2 layout stores the per-point time as
+// float32 (the PCD sweeps keep double), so the first poses agree to ~1e-8 m. NDT then stops on a
+// 1 mm / 1e-4 rad step, and the kinks of its cost at voxel faces turn such differences into
+// differences of the order of that tolerance (measured: first 5 poses < 1e-6 m, max 3.1 mm /
+// 0.037 deg over 20 sweeps). Asserted: 1 cm / 0.1 deg at every pose, 2 mm on average: an order
+// of magnitude below the run's own ATE (~1.5 cm), i.e. the same trajectory.
+TEST(BagRun, ReproducesTheDatasetFolderRunWithin1cmAnd0p1deg) {
+  if (!python_rosbag_available()) GTEST_SKIP() << "/usr/bin/python3 cannot import rosbag (python3-rosbag missing)";
+  TempDir tmp("bagrun");
+  const fs::path ds = tmp.path / "sim", src = tmp.path / "src", bag = tmp.path / "walk.bag";
+  ASSERT_EQ(run("simulate --out '" + ds.string() + "' --duration 2 --no-vertical --seed 5"), 0);
+  fs::create_directories(src);
+  export_for_bag(ds, src);
+  ASSERT_EQ(run_make_test_bag(src, bag, "--layout velodyne --compression lz4"), 0);
+
+  ASSERT_EQ(run("run '" + ds.string() + "' --out '" + (tmp.path / "run_ds").string() + "' --evaluate false"), 0);
+  ASSERT_EQ(run("run '" + bag.string() + "' --rig '" + (ds / "rig.yaml").string() + "' --out '" +
+                (tmp.path / "run_bag").string() + "' --evaluate false"),
+            0);
+  const Trajectory a = read_tum(tmp.path / "run_ds" / "trajectory.tum");
+  const Trajectory b = read_tum(tmp.path / "run_bag" / "trajectory.tum");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GE(a.size(), 15u);
+  double max_t = 0, max_r = 0, sum_t = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(b[i].t - kBagEpoch, a[i].t, 1e-6) << "pose " << i;
+    max_t = std::max(max_t, translation_error_m(a[i].T, b[i].T));
+    sum_t += translation_error_m(a[i].T, b[i].T);
+    if (i < 3) {
+      EXPECT_LT(translation_error_m(a[i].T, b[i].T), 1e-5) << "pose " << i << " before NDT differences build up";
+    }
+    max_r = std::max(max_r, rotation_error_deg(a[i].T, b[i].T));
+  }
+  EXPECT_LT(max_t, 1e-2) << "max translation difference between the bag and the folder run (m)";
+  EXPECT_LT(sum_t / a.size(), 2e-3) << "mean translation difference between the bag and the folder run (m)";
+  EXPECT_LT(max_r, 0.1) << "max rotation difference between the bag and the folder run (deg)";
+}
