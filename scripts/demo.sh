@@ -11,5 +11,7 @@ echo "demo: simulating a ${duration} s walk (2 VLP-16 + IMU, university-floor si
 echo "demo: wearmap compare (scan-to-scan / scan-to-map x IMU off / on) ..."
 "$bin" compare "$out/dataset" --out "$out/compare" --config data/run.yaml
 echo
+cat "$out/compare/table.md"
+echo
 echo "demo: Table 4 in $out/compare/table.md, report: $out/compare/report.html"
 echo "demo: the suggested case alone: $out/compare/scan-to-map_imu-on/ (map.las, trajectory.tum, report.html)"
