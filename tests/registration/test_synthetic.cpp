@@ -79,8 +79,10 @@ TEST_P(Synthetic, WithinFiveMillimetresAndFiveHundredthsOfADegree) {
   s.coarse_resolutions_m = {1.5};
   s.max_correspondence_m = 1.5;
   s.max_iterations = 60;
-  if (c.method == RegistrationMethod::Icp) {  // linear convergence: 1 mm steps are not the end yet
-    s.translation_eps_m = 1e-5, s.rotation_eps_rad = 1e-6, s.max_iterations = 100;
+  // Point-to-point ICP converges linearly: 1 mm steps are not the end yet, and on the sparse sweep
+  // it needed more than 100 iterations to meet the 1e-5 m step (measured in a clean CI build).
+  if (c.method == RegistrationMethod::Icp) {
+    s.translation_eps_m = 1e-5, s.rotation_eps_rad = 1e-6, s.max_iterations = 400;
   }
   const auto [tol_m, tol_deg] = tolerance(c);
   std::mt19937 rng(7);
