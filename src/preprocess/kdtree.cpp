@@ -22,7 +22,7 @@ using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<d
 
 // Leaf size 16: bench_preprocess (BM_LeafSize*, 1M-point map, 100k near-surface 1-NN queries)
 // measured 4..32; CPU-time medians were 184-341 ms, 16-32 the fastest, and larger leaves build
-// faster (docs/bench/preprocess.md). 16 sits in that flat region.
+// faster (BENCHMARK.md, preprocessing). 16 sits in that flat region.
 constexpr size_t kLeafSize = 16;
 
 }  // namespace

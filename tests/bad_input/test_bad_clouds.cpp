@@ -96,7 +96,7 @@ TEST_F(BadClouds, RegisterDegenerateClouds) {
 
 // A sweep that is one plane: a finite patch still constrains the pose through its edges, so the
 // CLI may register it; the same cloud on itself must then give the identity (1 mm / 0.01 deg)
-// rather than drift along the plane. (Degeneracy is not flagged: see docs/bench/fuzz.md gaps.)
+// rather than drift along the plane. (Degeneracy is not flagged: see BENCHMARK.md, fuzzing, known gaps.)
 TEST_F(BadClouds, RegisterSinglePlane) {
   std::vector<std::array<double, 3>> plane;
   for (double x = -5; x <= 5; x += 0.1)
