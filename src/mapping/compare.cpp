@@ -13,13 +13,6 @@ namespace fs = std::filesystem;
 namespace wearmap {
 namespace {
 
-std::string f4(double v, int prec = 4) {
-  if (std::isnan(v)) return "-";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", prec, v);
-  return b;
-}
-
 struct Cells {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
@@ -35,15 +28,15 @@ Cells table_cells(const std::vector<CompareRow>& rows) {
   if (ref) c.header.push_back("reference_rmse_m");
   for (const auto& r : rows) {
     const double n = r.stats.registered ? double(r.stats.registered) : 1.0;
-    std::vector<std::string> row = {r.c.name, r.c.mode, r.c.imu ? "on" : "off", f4(r.stats.avg_rmse_m),
-                                    f4(r.stats.min_rmse_m), f4(r.stats.avg_rmse_prev_m), f4(r.stats.wall_s, 2),
-                                    f4(1000.0 * r.stats.registration_s / n, 2), f4(r.stats.realtime_factor, 1),
+    std::vector<std::string> row = {r.c.name, r.c.mode, r.c.imu ? "on" : "off", format_fixed(r.stats.avg_rmse_m),
+                                    format_fixed(r.stats.min_rmse_m), format_fixed(r.stats.avg_rmse_prev_m), format_fixed(r.stats.wall_s, 2),
+                                    format_fixed(1000.0 * r.stats.registration_s / n, 2), format_fixed(r.stats.realtime_factor, 1),
                                     std::to_string(r.stats.flagged)};
     if (gt) {
-      row.push_back(r.evaluation.has_groundtruth ? f4(r.evaluation.ate_aligned.rmse_m) : "-");
-      row.push_back(r.evaluation.has_groundtruth ? f4(r.evaluation.ate_raw.rmse_m) : "-");
+      row.push_back(r.evaluation.has_groundtruth ? format_fixed(r.evaluation.ate_aligned.rmse_m) : "-");
+      row.push_back(r.evaluation.has_groundtruth ? format_fixed(r.evaluation.ate_raw.rmse_m) : "-");
     }
-    if (ref) row.push_back(r.evaluation.has_reference ? f4(r.evaluation.reference.rmse_m) : "-");
+    if (ref) row.push_back(r.evaluation.has_reference ? format_fixed(r.evaluation.reference.rmse_m) : "-");
     c.rows.push_back(row);
   }
   return c;

@@ -12,13 +12,6 @@ namespace fs = std::filesystem;
 namespace wearmap {
 namespace {
 
-std::string fmt(double v, int prec = 4) {
-  if (std::isnan(v)) return "-";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", prec, v);
-  return b;
-}
-
 constexpr double kFloorPlanCutAboveTrajectoryM = 1.0;
 
 }  // namespace
@@ -38,15 +31,15 @@ void write_run_report(const RunResult& r, const fs::path& out) {
                                                       " / " + std::to_string(s.skipped)},
            {"flagged / recovered / fallback", std::to_string(s.flagged) + " / " + std::to_string(s.recovered) + " / " +
                                                   std::to_string(s.fallback)},
-           {"average RMSE (m)", fmt(s.avg_rmse_m)},
-           {"min RMSE (m)", fmt(s.min_rmse_m)},
-           {"average RMSE vs previous sweep (m)", fmt(s.avg_rmse_prev_m)},
-           {"average inlier RMSE (m) / fitness", fmt(s.avg_inlier_rmse_m) + " / " + fmt(s.avg_fitness, 3)},
-           {"recording (s) / wall (s)", fmt(s.recording_s, 2) + " / " + fmt(s.wall_s, 2)},
-           {"registration per sweep (ms)", fmt(1000.0 * s.registration_s / n, 2)},
-           {"evaluation total (s)", fmt(s.eval_s, 2)},
-           {"realtime factor", fmt(s.realtime_factor, 1)},
-           {"peak memory (MB)", fmt(s.peak_rss_mb, 1)},
+           {"average RMSE (m)", format_fixed(s.avg_rmse_m)},
+           {"min RMSE (m)", format_fixed(s.min_rmse_m)},
+           {"average RMSE vs previous sweep (m)", format_fixed(s.avg_rmse_prev_m)},
+           {"average inlier RMSE (m) / fitness", format_fixed(s.avg_inlier_rmse_m) + " / " + format_fixed(s.avg_fitness, 3)},
+           {"recording (s) / wall (s)", format_fixed(s.recording_s, 2) + " / " + format_fixed(s.wall_s, 2)},
+           {"registration per sweep (ms)", format_fixed(1000.0 * s.registration_s / n, 2)},
+           {"evaluation total (s)", format_fixed(s.eval_s, 2)},
+           {"realtime factor", format_fixed(s.realtime_factor, 1)},
+           {"peak memory (MB)", format_fixed(s.peak_rss_mb, 1)},
            {"map points", std::to_string(s.map_points)},
            {"other-LiDAR sweeps merged / dropped", std::to_string(s.secondary_sweeps - s.secondary_skipped) + " / " +
                                                         std::to_string(s.secondary_skipped)}});
@@ -77,8 +70,8 @@ void write_run_report(const RunResult& r, const fs::path& out) {
     render_png(out / "map_side.png", r.map, side);
     h.heading("Map");
     h.image("map_top.png", "Top view (height colours) with the trajectory: floor-plan cut, only points up to " +
-                               fmt(kFloorPlanCutAboveTrajectoryM, 1) + " m above the mean trajectory height (z <= " +
-                               fmt(z_cut, 2) + " m), so walls show instead of the ceiling");
+                               format_fixed(kFloorPlanCutAboveTrajectoryM, 1) + " m above the mean trajectory height (z <= " +
+                               format_fixed(z_cut, 2) + " m), so walls show instead of the ceiling");
     h.image("map_side.png", "Side view");
   }
   const RunEvaluation& e = r.evaluation;
@@ -88,27 +81,27 @@ void write_run_report(const RunResult& r, const fs::path& out) {
       h.paragraph("No rig.initial_pose: the map was placed in the reference frame with the SE(3) trajectory alignment.");
     std::vector<std::vector<std::string>> rows;
     for (const auto& c : e.reference.checks)
-      rows.push_back({c.name, fmt(c.reference_m), c.ok ? fmt(c.measured_m) : "-", c.ok ? fmt(c.error_m) : "-",
-                      fmt(c.a.rms_m) + " / " + fmt(c.b.rms_m)});
-    rows.push_back({"RMSE", "", "", fmt(e.reference.rmse_m), ""});
+      rows.push_back({c.name, format_fixed(c.reference_m), c.ok ? format_fixed(c.measured_m) : "-", c.ok ? format_fixed(c.error_m) : "-",
+                      format_fixed(c.a.rms_m) + " / " + format_fixed(c.b.rms_m)});
+    rows.push_back({"RMSE", "", "", format_fixed(e.reference.rmse_m), ""});
     h.table({"distance", "reference (m)", "measured (m)", "error (m)", "wall thickness rms (m)"}, rows);
   }
   if (e.has_groundtruth) {
     h.heading("Trajectory accuracy");
     h.table({"measure", "RMSE (m)", "max (m)", "rotation RMSE (deg)"},
-            {{"ATE (SE(3)-aligned)", fmt(e.ate_aligned.rmse_m), fmt(e.ate_aligned.max_m), fmt(e.ate_aligned.rot_rmse_deg, 3)},
-             {"ATE (unaligned)", fmt(e.ate_raw.rmse_m), fmt(e.ate_raw.max_m), fmt(e.ate_raw.rot_rmse_deg, 3)}});
+            {{"ATE (SE(3)-aligned)", format_fixed(e.ate_aligned.rmse_m), format_fixed(e.ate_aligned.max_m), format_fixed(e.ate_aligned.rot_rmse_deg, 3)},
+             {"ATE (unaligned)", format_fixed(e.ate_raw.rmse_m), format_fixed(e.ate_raw.max_m), format_fixed(e.ate_raw.rot_rmse_deg, 3)}});
     std::vector<std::vector<std::string>> rows;
     for (const auto& p : e.rpe)
-      rows.push_back({fmt(p.delta_m, 1), std::to_string(p.pairs), fmt(p.trans_rmse_m), fmt(p.trans_percent, 3),
-                      fmt(p.rot_rmse_deg, 3)});
+      rows.push_back({format_fixed(p.delta_m, 1), std::to_string(p.pairs), format_fixed(p.trans_rmse_m), format_fixed(p.trans_percent, 3),
+                      format_fixed(p.rot_rmse_deg, 3)});
     h.table({"RPE over (m)", "pairs", "translation RMSE (m)", "translation (%)", "rotation RMSE (deg)"}, rows);
   }
   h.heading("Flagged sweeps");
   std::vector<std::vector<std::string>> flagged;
   for (const auto& f : r.frames)
     if (!f.flags.empty())
-      flagged.push_back({std::to_string(f.index), fmt(f.t, 3), f.flags, fmt(f.rmse_m), std::to_string(f.iterations)});
+      flagged.push_back({std::to_string(f.index), format_fixed(f.t, 3), f.flags, format_fixed(f.rmse_m), std::to_string(f.iterations)});
   if (flagged.empty()) h.paragraph("None.");
   else h.table({"sweep", "time (s)", "flags", "RMSE (m)", "iterations"}, flagged);
   for (const auto& w : r.warnings) h.paragraph("Warning: " + w);

@@ -88,8 +88,7 @@ RegistrationResult align_icp(const IcpTarget& target, const std::vector<Eigen::V
   if (!(s.max_correspondence_m > 0.0)) throw usage_error("max_correspondence_m", "must be positive");
   if (s.num_threads < 1) throw usage_error("num_threads", "must be >= 1");
   const double max_sq = s.max_correspondence_m * s.max_correspondence_m;
-  std::unique_ptr<tbb::task_arena> arena;
-  if (s.num_threads > 1) arena = std::make_unique<tbb::task_arena>(s.num_threads);
+  const std::unique_ptr<tbb::task_arena> arena = make_arena(s.num_threads);
 
   // Gauss-Newton factors of the cost 0.5 r^2 with r = q - p (point-to-point) or n.(q - p).
   auto linearize = [&](const Eigen::Isometry3d& T) {

@@ -44,8 +44,7 @@ RegistrationResult align_ndt(const NdtMap& target, const std::vector<Eigen::Vect
   uint64_t offset_keys[27];
   for (int o = 0; o < 27; ++o) offset_keys[o] = NdtMap::Impl::pack_offset(kOffsets[o]);
   const bool full = s.ndt_full_hessian;
-  std::unique_ptr<tbb::task_arena> arena;
-  if (s.num_threads > 1) arena = std::make_unique<tbb::task_arena>(s.num_threads);
+  const std::unique_ptr<tbb::task_arena> arena = make_arena(s.num_threads);
 
   auto linearize = [&](const Eigen::Isometry3d& T) {
     const Eigen::Matrix3d R = T.linear();

@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <memory>
 #include <vector>
 
 #include "optimizer.hpp"
@@ -15,8 +16,13 @@ namespace wearmap {
 
 inline constexpr size_t kReductionChunk = 512;
 
+// The arena for num_threads workers, or nullptr for a serial reduction (num_threads <= 1).
+inline std::unique_ptr<tbb::task_arena> make_arena(int num_threads) {
+  return num_threads > 1 ? std::make_unique<tbb::task_arena>(num_threads) : nullptr;
+}
+
 // fn(size_t i, Linearization& acc) adds point i to acc. arena == nullptr: serial. The caller owns
-// the arena (tbb::task_arena arena(num_threads)) so that it is created once per alignment.
+// the arena (make_arena) so that it is created once per alignment.
 template <typename PointFn>
 Linearization reduce_points(size_t n, tbb::task_arena* arena, const PointFn& fn) {
   const size_t num_chunks = (n + kReductionChunk - 1) / kReductionChunk;

@@ -1,3 +1,5 @@
+#include <cmath>
+#include <cstdio>
 // HtmlReport: one self-contained page (inline CSS, inline SVG), written atomically.
 #include "wearmap/report/html.hpp"
 
@@ -85,5 +87,12 @@ std::string HtmlReport::str() const {
 }
 
 void HtmlReport::write(const std::filesystem::path& path) const { write_file_atomic(path, str()); }
+
+std::string format_fixed(double value, int precision) {
+  if (std::isnan(value)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", precision, value);
+  return b;
+}
 
 }  // namespace wearmap

@@ -32,5 +32,7 @@ class HtmlReport {
 };
 
 std::string html_escape(const std::string& text);
+// Fixed-point text for report tables: "-" for NaN (a value that was not measured).
+std::string format_fixed(double value, int precision = 4);
 
 }  // namespace wearmap
