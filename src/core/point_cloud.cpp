@@ -48,7 +48,6 @@ PointCloud PointCloud::select(const std::vector<size_t>& indices) const {
 
 void PointCloud::append(const PointCloud& other) {
   const size_t n = size(), m = other.size();
-  bool self_empty = empty();
   append_into(intensity, n, other.intensity, m);
   append_into(ring, n, other.ring, m);
   append_into(time, n, other.time, m);
@@ -64,7 +63,6 @@ void PointCloud::append(const PointCloud& other) {
   }
   for (auto& e : extra) e.values.resize(n + m, 0.0);
   xyz.insert(xyz.end(), other.xyz.begin(), other.xyz.end());
-  (void)self_empty;
 }
 
 void PointCloud::check_consistent() const {
