@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <optional>
+#include <thread>
 
-#include "map_builder.hpp"
-#include "sweep_eval.hpp"
+#include "pipeline_queue.hpp"
+#include "run_stages.hpp"
 #include "wearmap/core/error.hpp"
 #include "wearmap/mapping/health.hpp"
 #include "wearmap/mapping/imu_track.hpp"
@@ -28,23 +30,6 @@ double peak_rss_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss / 1024.0;  // Linux: kilobytes
-}
-
-SweepPrepSettings prep_settings(const RunConfig& c) {
-  SweepPrepSettings s;
-  s.min_range_m = c.min_range_m;
-  s.max_range_m = c.max_range_m;
-  s.body_box = Eigen::AlignedBox3d(Eigen::Vector3d(c.body_box_min_m[0], c.body_box_min_m[1], c.body_box_min_m[2]),
-                                   Eigen::Vector3d(c.body_box_max_m[0], c.body_box_max_m[1], c.body_box_max_m[2]));
-  return s;
-}
-
-double sweep_duration(const PointCloud& c, double rate_hz) {
-  if (c.has_time() && !c.empty()) {
-    const double d = *std::max_element(c.time.begin(), c.time.end());
-    if (d > 0.0) return d;
-  }
-  return rate_hz > 0.0 ? 1.0 / rate_hz : 0.1;
 }
 
 // rig.initial_pose is T_world_body at the first sweep's START, but poses are stamped mid-sweep and
@@ -70,7 +55,7 @@ void apply_anchor(RunResult& r, const Eigen::Isometry3d& C) {
   r.trajectory = Trajectory(std::move(poses));
   for (auto& f : r.frames)
     if (f.has_pose) f.T_world_body = C * f.T_world_body;
-  r.map = transformed(r.map, C);
+  transform_in_place(r.map, C);  // in place: the map is the run's largest object
 }
 
 void summarize(RunResult& r) {
@@ -111,42 +96,80 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   c.imu = use_imu ? "on" : "off";
   const Eigen::Isometry3d T_body_imu = rec.rig.imu ? rec.rig.imu->T_body_sensor : Eigen::Isometry3d::Identity();
   const ImuTrack imu(use_imu ? rec.imu : std::vector<ImuSample>{}, T_body_imu);
-  const std::vector<LidarConfig>& lidars = rec.rig.lidars;
-  auto lidar_config = [&](size_t i) { return i < lidars.size() ? lidars[i] : LidarConfig{}; };
-  const SweepPrepSettings prep = prep_settings(c);
+  const double rate0 = !rec.rig.lidars.empty() && rec.rig.lidars[0].rate_hz > 0 ? rec.rig.lidars[0].rate_hz : 10.0;
 
+  // Stages (run_stages.hpp): reading + preparing ahead -> odometry (this thread) -> evaluation +
+  // output map behind. With num_threads >= 2 the first and last run on their own threads, linked by
+  // bounded queues; every stage handles the sweeps in order, so the results are the serial ones.
+  const bool threaded = c.num_threads >= 2;
+  SweepReader reader(rec, c);
   std::optional<Odometry> odometry;
-  std::optional<SweepEvaluator> evaluator;
-  std::optional<MapBuilder> builder;
-  std::vector<uint32_t> pose_sweep;  // sweep index of each trajectory pose
-  bool use_deskew = false;
-  // Secondary LiDARs: one sweep read ahead each, queued once the trajectory has reached it.
-  std::vector<std::optional<Sweep>> ahead(rec.lidars.size());
-  std::vector<bool> ended(rec.lidars.size(), false);
+  std::optional<RunBackend> backend;
+  detail::BoundedQueue<PreparedSweep> read_queue(2);
+  detail::BoundedQueue<BackendItem> back_queue(2);
+  std::exception_ptr reader_error, backend_error;
+  std::thread reader_thread, backend_thread;
+  struct Joiner {  // on every exit path: unblock and join the stage threads
+    detail::BoundedQueue<PreparedSweep>& rq;
+    detail::BoundedQueue<BackendItem>& bq;
+    std::thread &rt, &bt;
+    ~Joiner() {
+      rq.close();
+      bq.close();
+      if (rt.joinable()) rt.join();
+      if (bt.joinable()) bt.join();
+    }
+  } joiner{read_queue, back_queue, reader_thread, backend_thread};
+  if (threaded)
+    reader_thread = std::thread([&] {
+      try {
+        PreparedSweep s;
+        while (reader.next(s))
+          if (!read_queue.push(std::move(s))) break;
+      } catch (...) {
+        reader_error = std::current_exception();
+      }
+      read_queue.close();
+    });
+  auto next_sweep = [&](PreparedSweep& s) {
+    if (!threaded) return reader.next(s);
+    std::optional<PreparedSweep> o = read_queue.pop();
+    if (!o) {
+      if (reader_error) std::rethrow_exception(reader_error);
+      return false;
+    }
+    s = std::move(*o);
+    return true;
+  };
+  auto to_backend = [&](BackendItem item) {
+    if (!threaded) return backend->process(std::move(item));
+    if (back_queue.push(std::move(item))) return;
+    if (backend_error) std::rethrow_exception(backend_error);
+    throw Error(rec.source.string(), "the evaluation / map stage stopped");
+  };
 
+  bool use_deskew = false;
   const auto wall0 = Clock::now();
   const size_t total = rec.lidars[0]->size_hint();
   double t_first = 0.0, t_last = 0.0, t_sweep0 = 0.0;
-  Sweep sweep;
+  PreparedSweep sweep;
   for (size_t k = 0;; ++k) {
     if (options.stop && options.stop->load()) {
       r.interrupted = true;
       break;
     }
-    if (c.max_sweeps > 0 && k >= static_cast<size_t>(c.max_sweeps)) break;
-    const auto tr = Clock::now();
-    if (!rec.lidars[0]->next(sweep)) break;
+    if (!next_sweep(sweep)) break;
     FrameRecord fr;
     fr.index = k;
-    const PointCloud body = prepare_sweep(sweep.cloud, lidar_config(0).T_body_sensor, prep);
-    fr.read_ms = ms_since(tr);
-    if (k == 0) t_first = sweep.t;
-    t_last = sweep.t;
+    fr.read_ms = sweep.read_ms;
+    if (k == 0) t_first = sweep.t_sweep;
+    t_last = sweep.t_sweep;
     ++r.stats.sweeps;
+    r.stats.secondary_sweeps += sweep.secondaries.size();
     if (!odometry) {  // first sweep: resolve deskew = auto, set up the parts
-      if (c.deskew == "on" && !sweep.cloud.has_time())
+      if (c.deskew == "on" && !sweep.has_time)
         throw usage_error("deskew", "'on' but the sweeps carry no per-point time (" + sweep.source + ")");
-      use_deskew = c.deskew == "on" || (c.deskew == "auto" && sweep.cloud.has_time());
+      use_deskew = c.deskew == "on" || (c.deskew == "auto" && sweep.has_time);
       c.deskew = use_deskew ? "on" : "off";
       OdometrySetup setup;
       setup.config = c;
@@ -159,24 +182,39 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
         setup.imu_heading_stddev_rad = rec.rig.imu->heading_stddev_deg * M_PI / 180.0;
       }
       odometry.emplace(setup);
-      t_sweep0 = sweep.t;
-      evaluator.emplace(c);
-      builder.emplace(c.map_voxel_m, use_deskew);
+      t_sweep0 = sweep.t_sweep;
+      // Beside the registration the back end is one thread; alone it may use them all.
+      backend.emplace(c, use_deskew, threaded ? 1 : c.num_threads);
+      if (threaded)
+        backend_thread = std::thread([&] {
+          try {
+            while (std::optional<BackendItem> item = back_queue.pop()) backend->process(std::move(*item));
+          } catch (...) {
+            backend_error = std::current_exception();
+          }
+          back_queue.close();
+        });
     }
-    const double duration = sweep_duration(sweep.cloud, lidar_config(0).rate_hz);
-    // The pose of a sweep is at its middle (deskewing references the middle; without deskewing the
-    // registered pose is the sweep's average one anyway).
-    const double t_ref = sweep.t + (sweep.cloud.has_time() ? 0.5 * duration : 0.0);
+    const double t_ref = sweep.t_ref;
     fr.t = t_ref;
+    BackendItem item;
+    item.frame = r.frames.size();
+    item.index = static_cast<uint32_t>(k);
+    item.t_sweep = sweep.t_sweep;
+    item.duration = sweep.duration;
+    item.t_ref = t_ref;
+    item.secondaries = std::move(sweep.secondaries);
+    const PointCloud& body = sweep.body;
     if (body.size() < static_cast<size_t>(c.min_points) || (!r.trajectory.empty() && t_ref <= r.trajectory.end_time())) {
       fr.flags = "skipped";
       ++r.stats.skipped;
       r.warnings.push_back("sweep " + std::to_string(k) + " (" + sweep.source + "): " + std::to_string(body.size()) +
                            " points after filtering, skipped");
       r.frames.push_back(fr);
+      to_backend(std::move(item));
       continue;
     }
-    OdometryFrame f = odometry->process(t_ref, sweep.t, body);
+    OdometryFrame f = odometry->process(t_ref, sweep.t_sweep, body);
     fr.has_pose = true;
     fr.T_world_body = f.T_world_body;
     fr.ms = f.ms;
@@ -190,63 +228,30 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
     if (!f.flags.empty()) ++r.stats.flagged;
     if (std::find(f.flags.begin(), f.flags.end(), "recovered") != f.flags.end()) ++r.stats.recovered;
     ++r.stats.registered;
-    if (c.evaluate) {
-      const auto te = Clock::now();
-      evaluator->evaluate(f, fr);
-      fr.eval_ms = ms_since(te);
-    }
-    const auto tm = Clock::now();
+    if (!f.added_to_map) ++r.stats.fallback;
     r.trajectory.push_back(t_ref, f.T_world_body);
-    pose_sweep.push_back(static_cast<uint32_t>(k));
-    if (f.added_to_map) {
-      builder->add_registered(f.deskewed_body, f.T_world_body, sweep.t, static_cast<uint32_t>(k));
-    } else {
-      ++r.stats.fallback;
-      builder->reject_interval(sweep.t, sweep.t + duration);
-    }
-    for (size_t l = 1; l < rec.lidars.size(); ++l) {
-      while (!ended[l]) {
-        if (!ahead[l]) {
-          const auto t2 = Clock::now();
-          Sweep s2;
-          if (!rec.lidars[l]->next(s2)) { ended[l] = true; break; }
-          ahead[l] = std::move(s2);
-          fr.read_ms += ms_since(t2);
-        }
-        if (ahead[l]->t > t_ref) break;
-        const auto t2 = Clock::now();
-        PointCloud b2 = prepare_sweep(ahead[l]->cloud, lidar_config(l).T_body_sensor, prep);
-        fr.read_ms += ms_since(t2);
-        builder->queue_secondary(std::move(b2), ahead[l]->t, sweep_duration(ahead[l]->cloud, lidar_config(l).rate_hz));
-        ++r.stats.secondary_sweeps;
-        ahead[l].reset();
-      }
-    }
-    builder->flush(r.trajectory, pose_sweep, false);
-    fr.map_ms = ms_since(tm);
     r.frames.push_back(fr);
+    item.registered = true;
+    item.odometry = std::move(f);
+    to_backend(std::move(item));
     if (options.progress) options.progress(k + 1, total);
   }
-  if (!builder) throw Error(rec.source.string(), "no sweep could be read");
+  if (!backend) throw Error(rec.source.string(), "no sweep could be read");
+  back_queue.close();
+  if (backend_thread.joinable()) backend_thread.join();
+  if (backend_error) std::rethrow_exception(backend_error);
+  read_queue.close();  // an interrupted run leaves the reader blocked on a full queue
+  if (reader_thread.joinable()) reader_thread.join();
+  backend->fill(r.frames);
   // Secondary sweeps up to the end of the last primary sweep (the last pose is extrapolated 0.1 s).
   const auto tm = Clock::now();
-  for (size_t l = 1; l < rec.lidars.size() && !r.interrupted; ++l) {
-    while (!ended[l]) {
-      if (!ahead[l]) {
-        Sweep s2;
-        if (!rec.lidars[l]->next(s2)) break;
-        ahead[l] = std::move(s2);
-      }
-      if (r.trajectory.empty() || ahead[l]->t > r.trajectory.end_time()) break;
-      builder->queue_secondary(prepare_sweep(ahead[l]->cloud, lidar_config(l).T_body_sensor, prep), ahead[l]->t,
-                               sweep_duration(ahead[l]->cloud, lidar_config(l).rate_hz));
-      ++r.stats.secondary_sweeps;
-      ahead[l].reset();
-    }
-  }
-  builder->flush(r.trajectory, pose_sweep, true);
-  r.stats.secondary_skipped = builder->secondary_dropped();
-  r.map = builder->map().cloud();
+  std::vector<PreparedSecondary> last;
+  if (!r.interrupted && !r.trajectory.empty()) last = reader.remaining(r.trajectory.end_time());
+  r.stats.secondary_sweeps += last.size();
+  backend->finish(std::move(last));
+  r.stats.secondary_skipped = backend->builder().secondary_dropped();
+  r.stats.output_map_memory_mb = backend->builder().map().memory_bytes() / 1048576.0;
+  r.map = backend->take_map();  // the voxel map is freed: it and the cloud are not both kept
   if (rec.rig.initial_pose)
     apply_anchor(r, anchor_correction(r.trajectory, *rec.rig.initial_pose, t_sweep0, use_imu ? &imu : nullptr));
   r.stats.map_s = ms_since(tm) / 1000.0;
@@ -257,13 +262,11 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
     r.stats.read_s += f.read_ms / 1000.0;
     r.stats.map_s += f.map_ms / 1000.0;
   }
-  const double rate = lidar_config(0).rate_hz > 0 ? lidar_config(0).rate_hz : 10.0;
-  r.stats.recording_s = r.stats.sweeps ? (t_last - t_first) + 1.0 / rate : 0.0;
+  r.stats.recording_s = r.stats.sweeps ? (t_last - t_first) + 1.0 / rate0 : 0.0;
   r.stats.realtime_factor = r.stats.wall_s > 0 ? r.stats.recording_s / r.stats.wall_s : 0.0;
   r.stats.map_points = r.map.size();
   r.stats.ndt_voxels = odometry->map_voxels();
   r.stats.ndt_memory_mb = odometry->map_memory_bytes() / 1048576.0;
-  r.stats.output_map_memory_mb = builder->map().memory_bytes() / 1048576.0;
   if (r.stats.skipped) r.warnings.push_back(std::to_string(r.stats.skipped) + " sweeps skipped (too few points)");
   if (r.stats.fallback)
     r.warnings.push_back(std::to_string(r.stats.fallback) + " sweeps used the IMU + motion-model pose (not mapped)");

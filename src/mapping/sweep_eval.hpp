@@ -3,28 +3,36 @@
 // nearest-neighbour distances from the aligned, downsampled sweep to
 //  - the previous sweep (rmse_prev_m, both modes: the fair comparison), and
 //  - the fixed cloud of the mode (rmse_m): the previous sweep in scan-to-scan, in scan-to-map a
-//    voxel map (eval_voxel_m) of the raw registered points of all earlier sweeps near the wearer.
+//    voxel map (eval_voxel_m, first point per voxel) of the raw registered points of all earlier
+//    sweeps.
+// Both fixed clouds are hashed grids (nn_grid.hpp) updated with each sweep: exact nearest
+// neighbours without rebuilding a kd-tree of the map every sweep. A distance is capped at
+// eval_radius_m (40 m by default: in practice never reached).
 #include <memory>
 #include <vector>
 
+#include "nn_grid.hpp"
 #include "wearmap/mapping/config.hpp"
 #include "wearmap/mapping/odometry.hpp"
 #include "wearmap/mapping/pipeline.hpp"
-#include "wearmap/mapping/voxel_map.hpp"
 
 namespace wearmap {
 
 class SweepEvaluator {
  public:
-  explicit SweepEvaluator(const RunConfig& config);
+  // num_threads: for the distance queries (the pipeline passes 1 when evaluation runs beside the
+  // registration on its own thread).
+  SweepEvaluator(const RunConfig& config, int num_threads);
   // Fills rmse_m, rmse_prev_m, inlier_rmse_m, fitness, then stores this sweep as a fixed cloud.
   void evaluate(const OdometryFrame& frame, FrameRecord& record);
+  size_t memory_bytes() const { return map_.memory_bytes() + prev_.memory_bytes(); }
 
  private:
   RunConfig config_;
+  int threads_;
   bool to_map_;
-  NearPointMap map_;
-  std::vector<Eigen::Vector3d> prev_world_;
+  detail::NnGrid map_;   // scan-to-map fixed cloud
+  detail::NnGrid prev_;  // the previous accepted sweep
 };
 
 }  // namespace wearmap

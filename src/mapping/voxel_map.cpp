@@ -4,46 +4,51 @@
 #include <optional>
 #include <unordered_map>
 
+#include "voxel_hash.hpp"
+
 namespace wearmap {
 namespace {
 
-// Voxel indices relative to an origin fixed at the first point (UTM-sized coordinates stay small),
-// packed 21 bits per axis: +-1M voxels, i.e. +-20 km at 2 cm.
-struct KeyPacker {
-  std::optional<Eigen::Vector3d> origin;
-  double inv = 1.0;
-  uint64_t key(const Eigen::Vector3d& p) {
-    if (!origin) origin = p;
-    const Eigen::Vector3d q = (p - *origin) * inv;
-    const uint64_t x = static_cast<uint64_t>(static_cast<int64_t>(std::floor(q.x())) + (1 << 20)) & 0x1FFFFF;
-    const uint64_t y = static_cast<uint64_t>(static_cast<int64_t>(std::floor(q.y())) + (1 << 20)) & 0x1FFFFF;
-    const uint64_t z = static_cast<uint64_t>(static_cast<int64_t>(std::floor(q.z())) + (1 << 20)) & 0x1FFFFF;
-    return x | (y << 21) | (z << 42);
-  }
+using detail::KeyPacker;
+
+struct Mix {  // for the NearPointMap's std::unordered_maps
+  size_t operator()(uint64_t k) const { return static_cast<size_t>(detail::mix64(k)); }
 };
 
-struct Mix {  // splitmix64 finalizer: voxel keys are highly regular
-  size_t operator()(uint64_t k) const {
-    k ^= k >> 30; k *= 0xbf58476d1ce4e5b9ULL; k ^= k >> 27; k *= 0x94d049bb133111ebULL; k ^= k >> 31;
-    return static_cast<size_t>(k);
-  }
-};
-
+// One voxel of the output map, 40 bytes. Array of structs on purpose: points land in random voxels,
+// and one record per voxel is one cache line touched per point (a struct of arrays would touch five).
+// The centroid is accumulated as float offsets from the voxel centre: |offset| <= voxel/2 (1 cm at
+// 2 cm), so float's 24-bit mantissa keeps it to well below a micrometre even over thousands of points.
 struct Acc {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  uint64_t key = 0;
   double time_sum = 0.0;
+  float offset_sum[3] = {0.0f, 0.0f, 0.0f};
   float intensity_sum = 0.0f;
   uint32_t count = 0;
   uint32_t sweep = 0;
 };
+static_assert(sizeof(Acc) == 40);
 
 }  // namespace
 
+// Records in chunks of 2^16 (2.6 MB): no copy of the whole map when it grows, no 2x capacity slack.
+constexpr uint32_t kChunkBits = 16;
+constexpr uint32_t kChunk = 1u << kChunkBits;
+
 struct CentroidVoxelMap::Impl {
   KeyPacker packer;
-  std::unordered_map<uint64_t, uint32_t, Mix> index;  // key -> slot in accs (insertion order)
-  std::vector<Acc> accs;
+  detail::SlotTable index;  // key -> slot (insertion order)
+  std::vector<std::unique_ptr<Acc[]>> chunks;
+  size_t count = 0;
   bool has_intensity = false;
+  std::vector<uint64_t> keys, hashes;  // per point of the batch being added
+
+  Acc& acc(uint32_t slot) { return chunks[slot >> kChunkBits][slot & (kChunk - 1)]; }
+  const Acc& acc(uint32_t slot) const { return chunks[slot >> kChunkBits][slot & (kChunk - 1)]; }
+  Acc& append() {
+    if ((count & (kChunk - 1)) == 0) chunks.push_back(std::make_unique<Acc[]>(kChunk));
+    return acc(static_cast<uint32_t>(count++));
+  }
 };
 
 CentroidVoxelMap::CentroidVoxelMap(double voxel_m) : impl_(std::make_unique<Impl>()) {
@@ -56,41 +61,77 @@ CentroidVoxelMap& CentroidVoxelMap::operator=(CentroidVoxelMap&&) noexcept = def
 void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std::vector<float>& intensity,
                            const std::vector<double>& time_s, uint32_t sweep) {
   Impl& m = *impl_;
+  const size_t n = points.size();
+  if (n == 0) return;
   if (!intensity.empty()) m.has_intensity = true;
-  for (size_t i = 0; i < points.size(); ++i) {
-    const uint64_t k = m.packer.key(points[i]);
-    auto [it, inserted] = m.index.try_emplace(k, static_cast<uint32_t>(m.accs.size()));
-    if (inserted) {
-      m.accs.emplace_back();
-      m.accs.back().sweep = sweep;
+  if (!m.packer.origin) m.packer.origin = points[0];
+  const Eigen::Vector3d origin = *m.packer.origin;
+  const double inv = m.packer.inv, voxel = 1.0 / inv;
+  const auto key_of = [&m](uint32_t slot) { return m.acc(slot).key; };
+  m.keys.resize(n);
+  m.hashes.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d q = ((points[i] - origin) * inv).array().floor();
+    m.keys[i] = KeyPacker::pack(static_cast<int64_t>(q.x()), static_cast<int64_t>(q.y()), static_cast<int64_t>(q.z()));
+    m.hashes[i] = detail::mix64(m.keys[i]);
+  }
+  m.index.reserve(m.index.size() + n, key_of);
+  // Software pipeline over the points: the table entry of point i + kAhead is prefetched, the record
+  // of point i + kAhead / 2 (found from its now cached entry) too, then point i is accumulated.
+  constexpr size_t kAhead = 16;
+  for (size_t i = 0; i < std::min(n, kAhead); ++i) m.index.prefetch(m.hashes[i]);
+  uint64_t last_key = ~0ULL;  // consecutive points of a scan line often share a voxel
+  uint32_t last_slot = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (i + kAhead < n) m.index.prefetch(m.hashes[i + kAhead]);
+    if (i + kAhead / 2 < n) {
+      const uint32_t s = m.index.peek(m.hashes[i + kAhead / 2]);
+      if (s != detail::SlotTable::kNone && s < m.count) __builtin_prefetch(&m.acc(s));
     }
-    Acc& a = m.accs[it->second];
-    a.sum += points[i];
+    const uint64_t k = m.keys[i];
+    uint32_t slot = last_slot;
+    if (k != last_key) {
+      bool inserted = false;
+      slot = m.index.find_or_insert_hashed(k, m.hashes[i], static_cast<uint32_t>(m.count), key_of, &inserted);
+      if (inserted) {
+        Acc& a = m.append();
+        a.key = k;
+        a.sweep = sweep;
+      }
+      last_key = k;
+      last_slot = slot;
+    }
+    Acc& a = m.acc(slot);
+    // point - voxel centre, from the integer voxel coordinates of the key
+    const Eigen::Vector3d off = (points[i] - origin) - (KeyPacker::unpack(k).array() + 0.5).matrix() * voxel;
+    a.offset_sum[0] += static_cast<float>(off.x());
+    a.offset_sum[1] += static_cast<float>(off.y());
+    a.offset_sum[2] += static_cast<float>(off.z());
     a.time_sum += time_s[i];
     if (!intensity.empty()) a.intensity_sum += intensity[i];
     ++a.count;
   }
 }
 
-size_t CentroidVoxelMap::size() const { return impl_->accs.size(); }
+size_t CentroidVoxelMap::size() const { return impl_->count; }
 
 size_t CentroidVoxelMap::memory_bytes() const {
-  return impl_->accs.capacity() * sizeof(Acc) + impl_->index.size() * (sizeof(uint64_t) + 2 * sizeof(void*) + 8) +
-         impl_->index.bucket_count() * sizeof(void*);
+  return impl_->chunks.size() * kChunk * sizeof(Acc) + impl_->index.memory_bytes();
 }
 
 PointCloud CentroidVoxelMap::cloud() const {
   const Impl& m = *impl_;
   PointCloud out;
-  const size_t n = m.accs.size();
+  const size_t n = m.count;
   out.xyz.resize(n);
   out.time.resize(n);
   out.sweep.resize(n);
   if (m.has_intensity) out.intensity.resize(n);
   for (size_t i = 0; i < n; ++i) {
-    const Acc& a = m.accs[i];
+    const Acc& a = m.acc(static_cast<uint32_t>(i));
     const double inv = 1.0 / a.count;
-    out.xyz[i] = a.sum * inv;
+    out.xyz[i] = m.packer.centre(a.key) +
+                 Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * inv;
     out.time[i] = a.time_sum * inv;
     out.sweep[i] = a.sweep;
     if (m.has_intensity) out.intensity[i] = static_cast<float>(a.intensity_sum * inv);

@@ -129,10 +129,13 @@ TEST(CentroidVoxelMap, CentroidsMatchBruteForce) {
   }
   const PointCloud c = map.cloud();
   ASSERT_EQ(c.size(), ref.size());
+  // 1 um: the map sums float offsets from the voxel centre (40-byte voxel records); with ~80
+  // points of |offset| <= 0.125 m per voxel here the float round-off is ~1e-8 m (was 1e-9 with
+  // double sums).
   for (size_t i = 0; i < c.size(); ++i) {
     bool found = false;
     for (const auto& [k, v] : ref)
-      if ((v.first / v.second - c.xyz[i]).norm() < 1e-9) found = true;
+      if ((v.first / v.second - c.xyz[i]).norm() < 1e-6) found = true;
     EXPECT_TRUE(found) << "centroid " << i;
   }
   EXPECT_EQ(c.sweep[0], 0u);

@@ -131,6 +131,48 @@ TEST_F(PipelineCli, CompareReproducesTheOrderingOfTable4) {
   EXPECT_LE(std::stoi(rows["scan-to-scan_imu-on"][9]), 4) << "scan-to-scan + IMU flagged sweeps of 40";
 }
 
+// The stages run on their own threads with --threads >= 2: the results must be the serial ones,
+// bit for bit (frames.csv without its timing columns, trajectory.tum, map.las).
+TEST_F(PipelineCli, ThreadedStagesGiveTheSerialResults) {
+  auto read = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  auto frames_without_timing = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::string line, header, out;
+    std::getline(in, header);
+    std::vector<std::string> names;
+    {
+      std::stringstream ss(header);
+      std::string c;
+      while (std::getline(ss, c, ',')) names.push_back(c);
+    }
+    out += header + "\n";
+    while (std::getline(in, line)) {
+      std::stringstream ss(line);
+      std::string c;
+      for (size_t i = 0; std::getline(ss, c, ','); ++i)
+        if (i >= names.size() || (names[i] != "ms" && names[i] != "read_ms" && names[i] != "eval_ms" && names[i] != "map_ms"))
+          out += c + ",";
+      out += "\n";
+    }
+    return out;
+  };
+  const std::string base = "run " + dataset.string() + " --max-sweeps 40 --map-formats las --out ";
+  const fs::path o1 = root / "threads1", o2 = root / "threads2";
+  const Cmd c1 = sh(base + o1.string() + " --threads 1");
+  ASSERT_EQ(c1.code, 0) << c1.out;
+  const Cmd c2 = sh(base + o2.string() + " --threads 2");
+  ASSERT_EQ(c2.code, 0) << c2.out;
+  EXPECT_EQ(read(o1 / "trajectory.tum"), read(o2 / "trajectory.tum"));
+  const std::string f1 = frames_without_timing(o1 / "frames.csv");
+  EXPECT_EQ(f1, frames_without_timing(o2 / "frames.csv"));
+  EXPECT_NE(f1.find("0.0"), std::string::npos) << "frames.csv has RMSE values";
+  EXPECT_EQ(read(o1 / "map.las"), read(o2 / "map.las"));
+  EXPECT_GT(read(o1 / "map.las").size(), 100000u);
+}
+
 TEST_F(PipelineCli, BadInputExitsWithOneLine) {
   Cmd c = sh("run " + (root / "missing").string() + " --out " + (root / "o1").string());
   EXPECT_EQ(c.code, 1) << c.out;

@@ -2,6 +2,7 @@
 // Relative accuracy (the paper's Table 4): nearest-neighbour (k=1) distances from an aligned sweep
 // to a fixed cloud.
 #include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include "wearmap/preprocess/kdtree.hpp"
@@ -17,6 +18,12 @@ struct CloudDistanceStats {
 };
 
 CloudDistanceStats nn_distance_stats(const std::vector<Eigen::Vector3d>& aligned, const KdTree& fixed,
+                                     double max_correspondence_m, int num_threads = 1);
+
+// The same with any exact nearest-neighbour search: nearest_sq(p) returns the squared distance from
+// p to the fixed cloud's closest point (called concurrently from num_threads threads).
+CloudDistanceStats nn_distance_stats(const std::vector<Eigen::Vector3d>& aligned,
+                                     const std::function<double(const Eigen::Vector3d&)>& nearest_sq,
                                      double max_correspondence_m, int num_threads = 1);
 
 }  // namespace wearmap

@@ -1,0 +1,52 @@
+#pragma once
+// Internal to the mapping part: exact nearest-neighbour search over a growing point set hashed in
+// cubic cells (the evaluation's fixed clouds). Replaces a kd-tree rebuilt from the map near the
+// wearer every sweep (O(map) per sweep): adding a sweep is O(its points), a query touches the cells
+// around the query point only.
+//
+// Query: the cells are visited in rings of growing Chebyshev distance around the query's cell; a
+// cell is opened only when its box is nearer than the best distance so far, and the search stops
+// once the best distance is <= the distance to everything outside the rings visited. Exact. A query
+// with no point within kMaxRings cells (2 m at the 0.25 m default) falls back to a scan of every
+// point (exact too; rare: a point that far from everything earlier seen).
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "voxel_hash.hpp"
+
+namespace wearmap::detail {
+
+class NnGrid {
+ public:
+  // cell_m: hash cell edge; dedup_voxel_m > 0: at most one point (the first) per voxel of that edge.
+  explicit NnGrid(double cell_m = 0.25, double dedup_voxel_m = 0.0);
+
+  void add(const std::vector<Eigen::Vector3d>& points);
+  // Squared distance from q to the nearest point; +inf when the grid is empty.
+  double nearest_sq(const Eigen::Vector3d& q) const;
+  size_t size() const { return points_; }
+  bool empty() const { return points_ == 0; }
+  size_t memory_bytes() const;
+
+  static constexpr int kMaxRings = 8;
+
+ private:
+  struct Cell {
+    uint64_t key = 0;
+    std::vector<Eigen::Vector3f> pts;  // relative to origin_
+  };
+  double brute_force_sq(const Eigen::Vector3f& q) const;
+
+  double cell_m_;
+  KeyPacker cells_keys_;
+  SlotTable cells_index_;
+  std::vector<Cell> cells_;
+  bool dedup_;
+  KeyPacker voxel_keys_;
+  SlotTable voxel_index_;
+  std::vector<uint64_t> voxel_key_of_;
+  size_t points_ = 0;
+};
+
+}  // namespace wearmap::detail

@@ -1,0 +1,94 @@
+#pragma once
+// Internal to the mapping part: the two stages of `wearmap run` around the odometry, each run on its
+// own thread when num_threads >= 2 (pipeline.cpp wires them with bounded queues):
+//   SweepReader  reads + prepares the next primary sweep and the other LiDARs' sweeps up to its
+//                middle (reading ahead of the registration);
+//   RunBackend   evaluates each registered sweep and merges it (and the other LiDARs' sweeps) into
+//                the output map, behind the registration: neither feeds back into the odometry.
+// Both work in sweep order on their own state, so the results do not depend on the threading.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "map_builder.hpp"
+#include "sweep_eval.hpp"
+#include "wearmap/io/recording.hpp"
+#include "wearmap/mapping/config.hpp"
+#include "wearmap/mapping/odometry.hpp"
+#include "wearmap/mapping/sweep_prep.hpp"
+
+namespace wearmap {
+
+struct PreparedSecondary {
+  PointCloud body;  // prepared (body frame); times relative to t
+  double t = 0.0, duration = 0.0;
+};
+
+struct PreparedSweep {
+  size_t index = 0;
+  double t_sweep = 0.0, duration = 0.0, t_ref = 0.0;  // first point, length, pose time (middle)
+  bool has_time = false;
+  std::string source;
+  PointCloud body;
+  double read_ms = 0.0;
+  std::vector<PreparedSecondary> secondaries;  // other LiDARs' sweeps starting up to t_ref
+};
+
+class SweepReader {
+ public:
+  SweepReader(Recording& recording, const RunConfig& config);
+  // The next primary sweep; false at the end of the stream or after max_sweeps.
+  bool next(PreparedSweep& out);
+  // After the last primary sweep: the other LiDARs' sweeps starting up to t_end.
+  std::vector<PreparedSecondary> remaining(double t_end);
+
+ private:
+  LidarConfig lidar(size_t i) const;
+  PreparedSecondary prepare_secondary(size_t l);
+
+  Recording& rec_;
+  int max_sweeps_;
+  SweepPrepSettings prep_;
+  size_t k_ = 0;
+  Sweep sweep_;
+  std::vector<std::optional<Sweep>> ahead_;  // one sweep read ahead per secondary LiDAR
+  std::vector<bool> ended_;
+};
+
+// What the odometry hands to the back end for one primary sweep.
+struct BackendItem {
+  bool registered = false;  // false: a skipped sweep (only its secondaries are queued)
+  size_t frame = 0;         // position in RunResult::frames
+  uint32_t index = 0;       // sweep index
+  double t_sweep = 0.0, duration = 0.0, t_ref = 0.0;
+  OdometryFrame odometry;
+  std::vector<PreparedSecondary> secondaries;
+};
+
+struct BackendFrame {  // the back end's part of a FrameRecord
+  double rmse_m = FrameRecord::kNaN, rmse_prev_m = FrameRecord::kNaN;
+  double inlier_rmse_m = FrameRecord::kNaN, fitness = FrameRecord::kNaN;
+  double eval_ms = 0.0, map_ms = 0.0;
+};
+
+class RunBackend {
+ public:
+  RunBackend(const RunConfig& config, bool use_deskew, int eval_threads);
+  void process(BackendItem item);
+  // The end of the walk: queues the last secondaries and merges everything still pending.
+  void finish(std::vector<PreparedSecondary> secondaries);
+  void fill(std::vector<FrameRecord>& frames) const;  // copies the evaluation + map timings
+  const MapBuilder& builder() const { return builder_; }
+  const Trajectory& trajectory() const { return trajectory_; }
+  PointCloud take_map() { return builder_.take_cloud(); }
+
+ private:
+  bool evaluate_;
+  SweepEvaluator evaluator_;
+  MapBuilder builder_;
+  Trajectory trajectory_;            // the same poses as the odometry's, in order
+  std::vector<uint32_t> pose_sweep_;  // sweep index of each trajectory pose
+  std::vector<std::pair<size_t, BackendFrame>> frames_;
+};
+
+}  // namespace wearmap

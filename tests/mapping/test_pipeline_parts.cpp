@@ -1,0 +1,148 @@
+// Unit tests of the pipeline's internal parts: the evaluation's nearest-neighbour grid against brute
+// force and against the kd-tree it replaced, the output map at UTM-sized coordinates, the bounded
+// queue between the stages.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <random>
+#include <thread>
+
+#include "../../src/mapping/nn_grid.hpp"
+#include "../../src/mapping/pipeline_queue.hpp"
+#include "wearmap/eval/cloud_metrics.hpp"
+#include "wearmap/mapping/voxel_map.hpp"
+#include "wearmap/preprocess/kdtree.hpp"
+
+using namespace wearmap;
+
+namespace {
+
+// Points on the walls and floor of a 10 x 6 x 3 m room, offset to UTM-sized coordinates.
+std::vector<Eigen::Vector3d> room(std::mt19937& rng, size_t n, const Eigen::Vector3d& offset) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  std::vector<Eigen::Vector3d> pts;
+  for (size_t i = 0; i < n; ++i) {
+    const double a = u(rng) * 10.0, b = u(rng) * 6.0, h = u(rng) * 3.0;
+    Eigen::Vector3d p;
+    switch (i % 4) {
+      case 0: p = {a, b, noise(rng)}; break;           // floor
+      case 1: p = {a, noise(rng), h}; break;           // wall y = 0
+      case 2: p = {a, 6.0 + noise(rng), h}; break;     // wall y = 6
+      default: p = {10.0 + noise(rng), b, h}; break;   // wall x = 10
+    }
+    pts.push_back(p + offset);
+  }
+  return pts;
+}
+
+double brute_nearest_sq(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector3d& q) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& p : pts) best = std::min(best, (p - q).squaredNorm());
+  return best;
+}
+
+}  // namespace
+
+// Exact within float round-off (1e-6 m) for queries on the surfaces, off them, and far outside the
+// room (beyond the grid's ring search: the brute-force fallback).
+TEST(NnGrid, NearestMatchesBruteForceNearAndFar) {
+  std::mt19937 rng(11);
+  const Eigen::Vector3d offset(500000.0, 5000000.0, 100.0);
+  const std::vector<Eigen::Vector3d> pts = room(rng, 20000, offset);
+  detail::NnGrid grid(0.25);
+  grid.add(std::vector<Eigen::Vector3d>(pts.begin(), pts.begin() + 10000));
+  grid.add(std::vector<Eigen::Vector3d>(pts.begin() + 10000, pts.end()));
+  ASSERT_EQ(grid.size(), pts.size());
+  std::uniform_real_distribution<double> u(-6.0, 16.0);
+  int far = 0;
+  for (int i = 0; i < 600; ++i) {
+    const Eigen::Vector3d q = offset + Eigen::Vector3d(u(rng), u(rng) * 0.7, u(rng) * 0.4);
+    const double ref = std::sqrt(brute_nearest_sq(pts, q));
+    far += ref > 2.0;
+    EXPECT_NEAR(std::sqrt(grid.nearest_sq(q)), ref, 1e-6) << "query " << i;
+  }
+  EXPECT_GT(far, 20) << "some queries must be beyond the ring search (the fallback)";
+  EXPECT_TRUE(std::isinf(detail::NnGrid(0.25).nearest_sq(offset)));
+}
+
+// Deduplication keeps the first point of each voxel (what the kd-tree evaluation's NearPointMap kept).
+TEST(NnGrid, DedupKeepsFirstPointPerVoxel) {
+  detail::NnGrid grid(0.25, 0.05);
+  grid.add({{0.0, 0.0, 0.0}, {0.01, 0.0, 0.0}, {0.06, 0.0, 0.0}});
+  EXPECT_EQ(grid.size(), 2u);
+  EXPECT_NEAR(std::sqrt(grid.nearest_sq({0.02, 0.0, 0.0})), 0.02, 1e-7) << "the second point was dropped";
+}
+
+// The per-sweep RMSE the pipeline reports, grid vs kd-tree (the evaluation before): within 1 mm
+// by requirement, in fact equal to float round-off.
+TEST(NnGrid, SweepRmseAgreesWithKdTreeWithin1mm) {
+  std::mt19937 rng(5);
+  const Eigen::Vector3d offset(300000.0, 4000000.0, 50.0);
+  const std::vector<Eigen::Vector3d> fixed = room(rng, 30000, offset);
+  std::vector<Eigen::Vector3d> moving = room(rng, 4000, offset + Eigen::Vector3d(0.02, -0.01, 0.015));
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  for (int i = 0; i < 40; ++i) moving.push_back(offset + Eigen::Vector3d(5 + u(rng), 3 + u(rng), 8 + u(rng)));  // outliers
+  detail::NnGrid grid(0.25);
+  grid.add(fixed);
+  const CloudDistanceStats a = nn_distance_stats(moving, KdTree(fixed), 0.1, 2);
+  const CloudDistanceStats b =
+      nn_distance_stats(moving, [&grid](const Eigen::Vector3d& p) { return grid.nearest_sq(p); }, 0.1, 2);
+  EXPECT_NEAR(a.rmse_m, b.rmse_m, 1e-3);
+  EXPECT_NEAR(a.rmse_m, b.rmse_m, 1e-6) << "exact up to float round-off";
+  EXPECT_NEAR(a.inlier_rmse_m, b.inlier_rmse_m, 1e-6);
+  EXPECT_DOUBLE_EQ(a.fitness, b.fitness);
+  EXPECT_GT(a.rmse_m, 0.5) << "the outliers dominate the RMSE: they must be found exactly too";
+}
+
+// Float offsets from the voxel centre keep centroids to < 1 um at UTM-sized coordinates.
+TEST(CentroidVoxelMap, CentroidsAtUtmCoordinatesWithin1um) {
+  std::mt19937 rng(7);
+  const Eigen::Vector3d offset(612345.0, 5123456.0, 250.0);
+  const std::vector<Eigen::Vector3d> pts = room(rng, 50000, offset);
+  CentroidVoxelMap map(0.02);
+  map.add(pts, {}, std::vector<double>(pts.size(), 1.7e9), 3);
+  std::map<std::array<long, 3>, std::pair<Eigen::Vector3d, int>> ref;
+  for (const auto& p : pts) {
+    const Eigen::Vector3d q = (p - pts[0]) / 0.02;
+    auto& e = ref.try_emplace({long(std::floor(q.x())), long(std::floor(q.y())), long(std::floor(q.z()))},
+                              Eigen::Vector3d::Zero(), 0).first->second;
+    e.first += p - offset;
+    e.second++;
+  }
+  const PointCloud c = map.cloud();
+  ASSERT_EQ(c.size(), ref.size());
+  // Insertion order: the first point's voxel first.
+  const Eigen::Vector3d q0 = (c.xyz[0] - pts[0]) / 0.02;
+  EXPECT_EQ(std::floor(q0.x()), 0.0);
+  double worst = 0.0;
+  for (size_t i = 0; i < c.size(); ++i) {
+    const Eigen::Vector3d q = (c.xyz[i] - pts[0]) / 0.02;
+    const auto it = ref.find({long(std::floor(q.x())), long(std::floor(q.y())), long(std::floor(q.z()))});
+    ASSERT_NE(it, ref.end()) << i;
+    worst = std::max(worst, (it->second.first / it->second.second - (c.xyz[i] - offset)).norm());
+    EXPECT_EQ(c.sweep[i], 3u);
+    EXPECT_DOUBLE_EQ(c.time[i], 1.7e9);
+  }
+  EXPECT_LT(worst, 1e-6) << "m";
+  EXPECT_LT(map.memory_bytes() / double(map.size()), 100.0) << "bytes per voxel (std::unordered_map: ~110)";
+}
+
+TEST(BoundedQueue, KeepsOrderAndCloseUnblocks) {
+  detail::BoundedQueue<int> q(2);
+  std::thread producer([&] {
+    for (int i = 0; i < 1000; ++i) ASSERT_TRUE(q.push(i));
+    q.close();
+  });
+  int expected = 0;
+  while (std::optional<int> v = q.pop()) EXPECT_EQ(*v, expected++);
+  producer.join();
+  EXPECT_EQ(expected, 1000);
+  detail::BoundedQueue<int> full(1);
+  ASSERT_TRUE(full.push(1));
+  std::thread blocked([&] { EXPECT_FALSE(full.push(2)) << "push into a closed queue fails"; });
+  full.close();
+  blocked.join();
+  EXPECT_EQ(full.pop().value_or(-1), 1) << "what was queued is still drained";
+  EXPECT_FALSE(full.pop().has_value());
+}
