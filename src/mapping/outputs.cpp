@@ -1,10 +1,12 @@
 #include "wearmap/mapping/outputs.hpp"
 
 #include <cmath>
+#include <future>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <system_error>
+#include <vector>
 
 #include "wearmap/core/atomic_file.hpp"
 #include "wearmap/core/error.hpp"
@@ -129,11 +131,20 @@ std::string summary_json(const RunResult& r) {
 
 void write_run_outputs(const RunResult& r, const fs::path& out) {
   write_tum(out / "trajectory.tum", r.trajectory);
+  // The map files and the report (its rendered views) only read the result: with num_threads >= 2
+  // the map files are written on their own threads while the report renders here.
+  const bool concurrent = r.config.num_threads >= 2;
+  std::vector<std::future<void>> maps;
   std::stringstream ss(r.config.map_formats);
   std::string fmt;
-  while (std::getline(ss, fmt, ',')) write_cloud_atomic(out / ("map." + fmt), r.map);
+  while (std::getline(ss, fmt, ',')) {
+    const fs::path path = out / ("map." + fmt);
+    if (concurrent) maps.push_back(std::async(std::launch::async, [&r, path] { write_cloud_atomic(path, r.map); }));
+    else write_cloud_atomic(path, r.map);
+  }
   write_file_atomic(out / "frames.csv", frames_csv(r));
   write_run_report(r, out);
+  for (auto& m : maps) m.get();  // rethrows a writer's error
   write_file_atomic(out / "summary.json", summary_json(r));  // last: its presence marks a complete run
 }
 

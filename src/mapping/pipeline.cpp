@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <optional>
 #include <thread>
 
@@ -106,20 +107,24 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   std::optional<Odometry> odometry;
   std::optional<RunBackend> backend;
   detail::BoundedQueue<PreparedSweep> read_queue(2);
-  detail::BoundedQueue<BackendItem> back_queue(2);
-  std::exception_ptr reader_error, backend_error;
-  std::thread reader_thread, backend_thread;
+  using Item = std::shared_ptr<BackendItem>;  // shared by the evaluation and the map stage
+  detail::BoundedQueue<Item> eval_queue(3), map_queue(3);
+  std::exception_ptr reader_error, eval_error, map_error;
+  std::thread reader_thread, eval_thread, map_thread;
   struct Joiner {  // on every exit path: unblock and join the stage threads
     detail::BoundedQueue<PreparedSweep>& rq;
-    detail::BoundedQueue<BackendItem>& bq;
-    std::thread &rt, &bt;
-    ~Joiner() {
-      rq.close();
-      bq.close();
+    detail::BoundedQueue<Item>&eq, &mq;
+    std::thread &rt, &et, &mt;
+    void join() {
+      eq.close();
+      mq.close();
+      if (et.joinable()) et.join();
+      if (mt.joinable()) mt.join();
+      rq.close();  // an interrupted run leaves the reader blocked on a full queue
       if (rt.joinable()) rt.join();
-      if (bt.joinable()) bt.join();
     }
-  } joiner{read_queue, back_queue, reader_thread, backend_thread};
+    ~Joiner() { join(); }
+  } joiner{read_queue, eval_queue, map_queue, reader_thread, eval_thread, map_thread};
   if (threaded)
     reader_thread = std::thread([&] {
       try {
@@ -141,11 +146,28 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
     s = std::move(*o);
     return true;
   };
+  auto rethrow_stage_errors = [&] {
+    if (eval_error) std::rethrow_exception(eval_error);
+    if (map_error) std::rethrow_exception(map_error);
+  };
   auto to_backend = [&](BackendItem item) {
-    if (!threaded) return backend->process(std::move(item));
-    if (back_queue.push(std::move(item))) return;
-    if (backend_error) std::rethrow_exception(backend_error);
+    if (!threaded) return backend->process(item);
+    Item shared = std::make_shared<BackendItem>(std::move(item));
+    if (eval_queue.push(shared) && map_queue.push(shared)) return;
+    rethrow_stage_errors();
     throw Error(rec.source.string(), "the evaluation / map stage stopped");
+  };
+  // A stage thread: its part of every item in order; on an error it closes its queue, so the
+  // odometry's next push fails and the error is rethrown there.
+  auto stage = [&](detail::BoundedQueue<Item>& q, std::exception_ptr& error, auto&& work) {
+    return std::thread([&q, &error, work] {
+      try {
+        while (std::optional<Item> item = q.pop()) work(**item);
+      } catch (...) {
+        error = std::current_exception();
+      }
+      q.close();
+    });
   };
 
   bool use_deskew = false;
@@ -185,15 +207,11 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       t_sweep0 = sweep.t_sweep;
       // Beside the registration the back end is one thread; alone it may use them all.
       backend.emplace(c, use_deskew, threaded ? 1 : c.num_threads);
-      if (threaded)
-        backend_thread = std::thread([&] {
-          try {
-            while (std::optional<BackendItem> item = back_queue.pop()) backend->process(std::move(*item));
-          } catch (...) {
-            backend_error = std::current_exception();
-          }
-          back_queue.close();
-        });
+      if (threaded) {
+        RunBackend* b = &*backend;
+        eval_thread = stage(eval_queue, eval_error, [b](BackendItem& item) { b->evaluate(item); });
+        map_thread = stage(map_queue, map_error, [b](BackendItem& item) { b->merge(item); });
+      }
     }
     const double t_ref = sweep.t_ref;
     fr.t = t_ref;
@@ -237,11 +255,8 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
     if (options.progress) options.progress(k + 1, total);
   }
   if (!backend) throw Error(rec.source.string(), "no sweep could be read");
-  back_queue.close();
-  if (backend_thread.joinable()) backend_thread.join();
-  if (backend_error) std::rethrow_exception(backend_error);
-  read_queue.close();  // an interrupted run leaves the reader blocked on a full queue
-  if (reader_thread.joinable()) reader_thread.join();
+  joiner.join();
+  rethrow_stage_errors();
   backend->fill(r.frames);
   // Secondary sweeps up to the end of the last primary sweep (the last pose is extrapolated 0.1 s).
   const auto tm = Clock::now();

@@ -1,6 +1,7 @@
 // report.html of one run: settings, summary, per-sweep RMSE graph, map views, accuracy, health.
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <nlohmann/json.hpp>
 
 #include "wearmap/mapping/outputs.hpp"
@@ -58,16 +59,20 @@ void write_run_report(const RunResult& r, const fs::path& out) {
     for (const auto& p : r.trajectory.poses()) z_traj += p.T.translation().z();
     if (!r.trajectory.empty()) z_traj /= double(r.trajectory.size());
     const double z_cut = z_traj + kFloorPlanCutAboveTrajectoryM;
-    std::vector<size_t> below;
-    for (size_t i = 0; i < r.map.size(); ++i)
-      if (r.map.xyz[i].z() <= z_cut) below.push_back(i);
-    RenderOptions top;
-    top.view = View::Top;
-    top.trajectory = &r.trajectory;
-    render_png(out / "map_top.png", below.empty() ? r.map : r.map.select(below), top);
+    // The two views are independent: the top view renders on its own thread when num_threads >= 2.
+    std::future<void> top_view = std::async(r.config.num_threads >= 2 ? std::launch::async : std::launch::deferred, [&] {
+      std::vector<size_t> below;
+      for (size_t i = 0; i < r.map.size(); ++i)
+        if (r.map.xyz[i].z() <= z_cut) below.push_back(i);
+      RenderOptions top;
+      top.view = View::Top;
+      top.trajectory = &r.trajectory;
+      render_png(out / "map_top.png", below.empty() ? r.map : r.map.select(below), top);
+    });
     RenderOptions side;
     side.view = View::Side;
     render_png(out / "map_side.png", r.map, side);
+    top_view.get();
     h.heading("Map");
     h.image("map_top.png", "Top view (height colours) with the trajectory: floor-plan cut, only points up to " +
                                format_fixed(kFloorPlanCutAboveTrajectoryM, 1) + " m above the mean trajectory height (z <= " +

@@ -95,20 +95,23 @@ std::vector<PreparedSecondary> SweepReader::remaining(double t_end) {
 RunBackend::RunBackend(const RunConfig& c, bool use_deskew, int eval_threads)
     : evaluate_(c.evaluate), evaluator_(c, eval_threads), builder_(c.map_voxel_m, use_deskew) {}
 
-void RunBackend::process(BackendItem item) {
+void RunBackend::evaluate(const BackendItem& item) {
+  if (!item.registered || !evaluate_) return;
+  const auto te = Clock::now();
+  FrameRecord rec;
+  evaluator_.evaluate(item.odometry, rec);
   BackendFrame bf;
-  const OdometryFrame& f = item.odometry;
-  if (item.registered && evaluate_) {
-    const auto te = Clock::now();
-    FrameRecord rec;
-    evaluator_.evaluate(f, rec);
-    bf.rmse_m = rec.rmse_m;
-    bf.rmse_prev_m = rec.rmse_prev_m;
-    bf.inlier_rmse_m = rec.inlier_rmse_m;
-    bf.fitness = rec.fitness;
-    bf.eval_ms = ms_since(te);
-  }
+  bf.rmse_m = rec.rmse_m;
+  bf.rmse_prev_m = rec.rmse_prev_m;
+  bf.inlier_rmse_m = rec.inlier_rmse_m;
+  bf.fitness = rec.fitness;
+  bf.eval_ms = ms_since(te);
+  evaluated_.emplace_back(item.frame, bf);
+}
+
+void RunBackend::merge(BackendItem& item) {
   const auto tm = Clock::now();
+  const OdometryFrame& f = item.odometry;
   if (item.registered) {
     trajectory_.push_back(item.t_ref, f.T_world_body);
     pose_sweep_.push_back(item.index);
@@ -116,10 +119,10 @@ void RunBackend::process(BackendItem item) {
     else builder_.reject_interval(item.t_sweep, item.t_sweep + item.duration);
   }
   for (auto& s : item.secondaries) builder_.queue_secondary(std::move(s.body), s.t, s.duration);
+  item.secondaries.clear();
   if (item.registered) {
     builder_.flush(trajectory_, pose_sweep_, false);
-    bf.map_ms = ms_since(tm);
-    frames_.emplace_back(item.frame, bf);
+    merged_.emplace_back(item.frame, ms_since(tm));
   }
 }
 
@@ -129,15 +132,15 @@ void RunBackend::finish(std::vector<PreparedSecondary> secondaries) {
 }
 
 void RunBackend::fill(std::vector<FrameRecord>& frames) const {
-  for (const auto& [i, b] : frames_) {
+  for (const auto& [i, b] : evaluated_) {
     FrameRecord& f = frames.at(i);
     f.rmse_m = b.rmse_m;
     f.rmse_prev_m = b.rmse_prev_m;
     f.inlier_rmse_m = b.inlier_rmse_m;
     f.fitness = b.fitness;
     f.eval_ms = b.eval_ms;
-    f.map_ms = b.map_ms;
   }
+  for (const auto& [i, ms] : merged_) frames.at(i).map_ms = ms;
 }
 
 }  // namespace wearmap

@@ -71,15 +71,22 @@ struct BackendFrame {  // the back end's part of a FrameRecord
   double eval_ms = 0.0, map_ms = 0.0;
 };
 
+// Evaluation and map building are independent of each other too: with threads each has its own
+// (evaluate() and merge() may then run concurrently on the same item: they read the odometry
+// frame, only merge() takes the secondaries).
 class RunBackend {
  public:
   RunBackend(const RunConfig& config, bool use_deskew, int eval_threads);
-  void process(BackendItem item);
+  void process(BackendItem& item) {
+    evaluate(item);
+    merge(item);
+  }
+  void evaluate(const BackendItem& item);
+  void merge(BackendItem& item);
   // The end of the walk: queues the last secondaries and merges everything still pending.
   void finish(std::vector<PreparedSecondary> secondaries);
   void fill(std::vector<FrameRecord>& frames) const;  // copies the evaluation + map timings
   const MapBuilder& builder() const { return builder_; }
-  const Trajectory& trajectory() const { return trajectory_; }
   PointCloud take_map() { return builder_.take_cloud(); }
 
  private:
@@ -88,7 +95,8 @@ class RunBackend {
   MapBuilder builder_;
   Trajectory trajectory_;            // the same poses as the odometry's, in order
   std::vector<uint32_t> pose_sweep_;  // sweep index of each trajectory pose
-  std::vector<std::pair<size_t, BackendFrame>> frames_;
+  std::vector<std::pair<size_t, BackendFrame>> evaluated_;  // (frame, eval fields)
+  std::vector<std::pair<size_t, double>> merged_;           // (frame, map_ms)
 };
 
 }  // namespace wearmap
