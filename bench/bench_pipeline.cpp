@@ -1,39 +1,189 @@
-// End-to-end speed of `wearmap run` (reading, preparing, deskewing, NDT scan-to-map with IMU,
-// merging both LiDARs into the 2 cm output map; per-sweep evaluation off, as it is excluded from
-// the registration timing) on simulated walks of two lengths: the per-sweep cost of the longer
-// walk relative to the shorter one (same run) shows whether the cost grows with the walk.
-// Datasets are simulated once into $TMPDIR/wearmap_bench_walk_<seconds>.
+// Speed of `wearmap run` and of its two heaviest per-sweep parts, each against the approach it
+// replaced (measured in the same run):
+//  - BM_MapBuild_*: merging every sweep of both LiDARs into the 2 cm output map: the open-addressing
+//    CentroidVoxelMap vs the std::unordered_map map it replaced (kept here only, as the baseline);
+//  - BM_Eval_*: the per-sweep relative accuracy: nearest neighbours of the 0.2 m-downsampled sweep in
+//    the 5 cm map of earlier sweeps, with the incremental NnGrid vs a kd-tree rebuilt every sweep
+//    from the map points near the wearer (the evaluation before);
+//  - BM_Pipeline: `run_pipeline` end to end (reading, preparing, deskewing, NDT scan-to-map with
+//    IMU, evaluation, both LiDARs into the 2 cm map; outputs are not written) with 1 and 2 threads.
+// Sweeps are those of a simulated walk placed at their ground-truth pose (the mapping input of a
+// perfect registration). Datasets are simulated once into $TMPDIR/wearmap_bench_walk_<seconds>.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <filesystem>
+#include <optional>
+#include <unordered_map>
 
+#include "../src/mapping/nn_grid.hpp"
+#include "wearmap/eval/cloud_metrics.hpp"
 #include "wearmap/io/recording.hpp"
 #include "wearmap/mapping/pipeline.hpp"
+#include "wearmap/mapping/sweep_prep.hpp"
+#include "wearmap/mapping/voxel_map.hpp"
+#include "wearmap/preprocess/filters.hpp"
+#include "wearmap/preprocess/kdtree.hpp"
 #include "wearmap/sim/simulator.hpp"
 #include "wearmap/sim/site.hpp"
 
 namespace fs = std::filesystem;
+using namespace wearmap;
 
-static fs::path dataset(int seconds) {
+namespace {
+
+fs::path dataset(int seconds) {
   const fs::path dir = fs::temp_directory_path() / ("wearmap_bench_walk_" + std::to_string(seconds));
   if (!fs::exists(dir / "rig.yaml")) {
-    wearmap::sim::SimConfig c;
+    sim::SimConfig c;
     c.duration_s = seconds;
     c.seed = 1;
-    wearmap::sim::simulate_dataset(wearmap::sim::builtin_site("university-floor"), c, dir, true);
+    sim::simulate_dataset(sim::builtin_site("university-floor"), c, dir, true);
   }
   return dir;
 }
 
-static void BM_Pipeline(benchmark::State& state) {
+struct WorldSweep {
+  std::vector<Eigen::Vector3d> xyz;
+  std::vector<float> intensity;
+  std::vector<double> time;
+  Eigen::Vector3d position;
+};
+
+// The first `n` sweeps of each LiDAR of the 10 s walk, prepared and placed at the true pose of
+// each point's time (interpolated ground truth).
+const std::vector<WorldSweep>& world_sweeps(size_t n) {
+  static std::vector<WorldSweep> sweeps;
+  if (!sweeps.empty()) return sweeps;
+  Recording rec = open_recording(dataset(10));
+  const SweepPrepSettings prep;
+  for (size_t l = 0; l < rec.lidars.size(); ++l) {
+    Sweep s;
+    for (size_t k = 0; k < n && rec.lidars[l]->next(s); ++k) {
+      const PointCloud body = prepare_sweep(s.cloud, rec.rig.lidars[l].T_body_sensor, prep);
+      WorldSweep w;
+      for (size_t i = 0; i < body.size(); ++i) {
+        const double t = s.t + (body.has_time() ? body.time[i] : 0.0);
+        w.xyz.push_back(rec.groundtruth->at(t, true) * body.xyz[i]);
+        w.intensity.push_back(body.has_intensity() ? body.intensity[i] : 0.0f);
+        w.time.push_back(t);
+      }
+      w.position = rec.groundtruth->at(s.t, true).translation();
+      sweeps.push_back(std::move(w));
+    }
+  }
+  return sweeps;
+}
+
+// The output map before: std::unordered_map key -> slot, 64-byte double accumulators.
+class UnorderedCentroidMap {
+ public:
+  explicit UnorderedCentroidMap(double voxel_m) : inv_(1.0 / voxel_m) {}
+  void add(const std::vector<Eigen::Vector3d>& pts, const std::vector<float>& intensity,
+           const std::vector<double>& time, uint32_t sweep) {
+    for (size_t i = 0; i < pts.size(); ++i) {
+      if (!origin_) origin_ = pts[i];
+      const Eigen::Vector3d q = (pts[i] - *origin_) * inv_;
+      const uint64_t k = (uint64_t(int64_t(std::floor(q.x())) + (1 << 20)) & 0x1FFFFF) |
+                         ((uint64_t(int64_t(std::floor(q.y())) + (1 << 20)) & 0x1FFFFF) << 21) |
+                         ((uint64_t(int64_t(std::floor(q.z())) + (1 << 20)) & 0x1FFFFF) << 42);
+      auto [it, inserted] = index_.try_emplace(k, static_cast<uint32_t>(accs_.size()));
+      if (inserted) accs_.push_back({Eigen::Vector3d::Zero(), 0.0, 0.0f, 0, sweep});
+      Acc& a = accs_[it->second];
+      a.sum += pts[i];
+      a.time_sum += time[i];
+      a.intensity_sum += intensity[i];
+      ++a.count;
+    }
+  }
+  size_t size() const { return accs_.size(); }
+
+ private:
+  struct Mix {
+    size_t operator()(uint64_t k) const { return static_cast<size_t>(detail::mix64(k)); }
+  };
+  struct Acc {
+    Eigen::Vector3d sum;
+    double time_sum;
+    float intensity_sum;
+    uint32_t count, sweep;
+  };
+  double inv_;
+  std::optional<Eigen::Vector3d> origin_;
+  std::unordered_map<uint64_t, uint32_t, Mix> index_;
+  std::vector<Acc> accs_;
+};
+
+constexpr size_t kSweeps = 60;  // per LiDAR
+
+template <class Map>
+void map_build(benchmark::State& state) {
+  const auto& sweeps = world_sweeps(kSweeps);
+  size_t voxels = 0;
+  for (auto _ : state) {
+    Map map(0.02);
+    for (size_t k = 0; k < sweeps.size(); ++k)
+      map.add(sweeps[k].xyz, sweeps[k].intensity, sweeps[k].time, static_cast<uint32_t>(k));
+    voxels = map.size();
+    benchmark::DoNotOptimize(voxels);
+  }
+  state.counters["voxels"] = static_cast<double>(voxels);
+  state.counters["s_per_sweep"] = benchmark::Counter(static_cast<double>(sweeps.size()),
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+
+void BM_MapBuild_OpenAddressing(benchmark::State& state) { map_build<CentroidVoxelMap>(state); }
+void BM_MapBuild_UnorderedMapBaseline(benchmark::State& state) { map_build<UnorderedCentroidMap>(state); }
+
+// Per sweep: RMSE of the 0.2 m-downsampled sweep against the 5 cm map of the earlier sweeps, then the
+// sweep's 5 cm centroids join the map (as SweepEvaluator does, scan-to-map, 1 thread).
+template <bool kGrid>
+void eval(benchmark::State& state) {
+  const auto& sweeps = world_sweeps(kSweeps);
+  std::vector<std::vector<Eigen::Vector3d>> queries, fixed;
+  for (size_t k = 0; k < kSweeps; ++k) {  // the primary LiDAR
+    PointCloud c;
+    c.xyz = sweeps[k].xyz;
+    queries.push_back(voxel_downsample(c, 0.2).xyz);
+    fixed.push_back(voxel_downsample(c, 0.05).xyz);
+  }
+  double sum_rmse = 0.0;
+  for (auto _ : state) {
+    sum_rmse = 0.0;
+    detail::NnGrid grid(0.25, 0.05);
+    NearPointMap near_map(0.05);
+    for (size_t k = 0; k < kSweeps; ++k) {
+      if (k > 0) {
+        if constexpr (kGrid) {
+          sum_rmse += nn_distance_stats(queries[k], [&](const Eigen::Vector3d& p) { return grid.nearest_sq(p); }, 0.1, 1).rmse_m;
+        } else {
+          const KdTree tree(near_map.near(sweeps[k].position, 40.0));
+          sum_rmse += nn_distance_stats(queries[k], tree, 0.1, 1).rmse_m;
+        }
+      }
+      if constexpr (kGrid) grid.add(fixed[k]);
+      else near_map.add(fixed[k]);
+    }
+    benchmark::DoNotOptimize(sum_rmse);
+  }
+  state.counters["avg_rmse_m"] = sum_rmse / (kSweeps - 1);  // must agree between the two
+  state.counters["s_per_sweep"] = benchmark::Counter(static_cast<double>(kSweeps),
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+
+void BM_Eval_NnGrid(benchmark::State& state) { eval<true>(state); }
+void BM_Eval_KdTreeBaseline(benchmark::State& state) { eval<false>(state); }
+
+void BM_Pipeline(benchmark::State& state) {
   const fs::path dir = dataset(static_cast<int>(state.range(0)));
-  wearmap::RunConfig config;
-  config.evaluate = false;
-  config.mode = state.range(1) ? "scan-to-map" : "scan-to-scan";
+  RunConfig config;
+  config.num_threads = static_cast<int>(state.range(1));
   double ms_per_sweep = 0, rt = 0, rss = 0, reg_ms = 0;
   for (auto _ : state) {
-    wearmap::Recording rec = wearmap::open_recording(dir);
-    const wearmap::RunResult r = wearmap::run_pipeline(rec, config);
+    Recording rec = open_recording(dir);
+    const RunResult r = run_pipeline(rec, config);
     ms_per_sweep = 1000.0 * r.stats.wall_s / r.stats.sweeps;
     reg_ms = 1000.0 * r.stats.registration_s / r.stats.sweeps;
     rt = r.stats.realtime_factor;
@@ -45,7 +195,14 @@ static void BM_Pipeline(benchmark::State& state) {
   state.counters["realtime_factor"] = rt;
   state.counters["peak_rss_mb"] = rss;  // of the whole process so far (monotonic)
 }
-// {walk seconds, scan-to-map}
-BENCHMARK(BM_Pipeline)->Args({10, 1})->Args({40, 1})->Args({10, 0})->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK(BM_MapBuild_OpenAddressing)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MapBuild_UnorderedMapBaseline)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Eval_NnGrid)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Eval_KdTreeBaseline)->Unit(benchmark::kMillisecond);
+// {walk seconds, threads}
+BENCHMARK(BM_Pipeline)->Args({10, 1})->Args({10, 2})->Unit(benchmark::kMillisecond)->Iterations(1);
 
 BENCHMARK_MAIN();
