@@ -35,22 +35,48 @@ size_t NdtMap::num_voxels() const { return impl_->voxels.size(); }
 size_t NdtMap::num_gaussians() const { return impl_->gaussians.size(); }
 size_t NdtMap::memory_bytes() const {
   return impl_->slots.capacity() * sizeof(Impl::Slot) + impl_->voxels.capacity() * sizeof(NdtVoxelStats) +
-         impl_->gaussians.capacity() * sizeof(NdtGaussian);
+         impl_->gaussians.capacity() * sizeof(NdtGaussian) + impl_->neighbors.capacity() * sizeof(Impl::NeighborList);
 }
 
 void NdtMap::clear() {
   impl_->slots.clear();
   impl_->voxels.clear();
   impl_->gaussians.clear();
+  impl_->neighbors.clear();
   impl_->mask = 0;
   impl_->shift = 64;
 }
 
-NdtMap::Impl::Slot* NdtMap::Impl::find_slot(uint64_t key) {
-  for (size_t i = home(key);; i = (i + 1) & mask) {
-    if (slots[i].key == key) return &slots[i];
-    if (slots[i].key == kEmpty) return nullptr;
+const Eigen::Vector3i NdtMap::Impl::kNeighborOffsets[27] = {
+    {0, 0, 0},   {1, 0, 0},   {-1, 0, 0},  {0, 1, 0},   {0, -1, 0},  {0, 0, 1},  {0, 0, -1},
+    {1, 1, 0},   {1, -1, 0},  {-1, 1, 0},  {-1, -1, 0}, {1, 0, 1},   {1, 0, -1}, {-1, 0, 1},
+    {-1, 0, -1}, {0, 1, 1},   {0, 1, -1},  {0, -1, 1},  {0, -1, -1}, {1, 1, 1},  {1, 1, -1},
+    {1, -1, 1},  {1, -1, -1}, {-1, 1, 1},  {-1, 1, -1}, {-1, -1, 1}, {-1, -1, -1}};
+
+int NdtMap::Impl::opposite_offset(int o) {
+  for (int k = 0; k < 27; ++k)
+    if (kNeighborOffsets[k] == -kNeighborOffsets[o]) return k;
+  return 0;  // unreachable: the offset set is symmetric
+}
+
+void NdtMap::Impl::fill_neighbors(size_t v) {
+  const Eigen::Vector3i c = voxels[v].coord;
+  for (int o = 0; o < 27; ++o) neighbors[v][o] = find_gaussian(c + kNeighborOffsets[o]);
+}
+
+void NdtMap::Impl::publish_gaussian(size_t v, size_t below) {
+  const Eigen::Vector3i c = voxels[v].coord;
+  for (int o = 0; o < 27; ++o) {
+    const Eigen::Vector3i n = c + kNeighborOffsets[o];
+    if (!in_range(n)) continue;
+    const Slot* s = find_slot(pack(n));
+    if (s && size_t(s->voxel) < below) neighbors[s->voxel][opposite_offset(o)] = voxels[v].gaussian;
   }
+}
+
+void NdtMap::Impl::rebuild_neighbors() {
+  neighbors.resize(voxels.size());
+  for (size_t v = 0; v < voxels.size(); ++v) fill_neighbors(v);
 }
 
 void NdtMap::Impl::rehash(size_t min_capacity) {
@@ -142,6 +168,7 @@ void NdtMap::add(const std::vector<Eigen::Vector3d>& points_map, int num_threads
     arena.execute([&] { tbb::parallel_for(tbb::blocked_range<size_t>(0, touched_list.size(), 256), body); });
   }
   bool dropped = false;
+  std::vector<int> created;  // voxels whose Gaussian appeared
   for (size_t k = 0; k < touched_list.size(); ++k) {
     NdtVoxelStats& v = m.voxels[touched_list[k]];
     if (ok[k]) {
@@ -149,6 +176,7 @@ void NdtMap::add(const std::vector<Eigen::Vector3d>& points_map, int num_threads
         v.gaussian = int(m.gaussians.size());
         m.gaussians.push_back(fresh[k]);
         m.find_slot(Impl::pack(v.coord))->gaussian = v.gaussian;
+        created.push_back(touched_list[k]);
       } else {
         m.gaussians[v.gaussian] = fresh[k];
       }
@@ -163,7 +191,15 @@ void NdtMap::add(const std::vector<Eigen::Vector3d>& points_map, int num_threads
       if (v.gaussian >= 0) kept.push_back(m.gaussians[v.gaussian]), v.gaussian = int(kept.size() - 1);
     m.gaussians = std::move(kept);
     m.rehash(m.voxels.size());
+    m.rebuild_neighbors();
+    return;
   }
+  // Neighbour lists: new voxels look theirs up (seeing this call's Gaussians too), new Gaussians are
+  // published to the voxels that existed before.
+  m.neighbors.resize(m.voxels.size());
+  for (size_t v = old_voxels; v < m.voxels.size(); ++v) m.fill_neighbors(v);
+  if (old_voxels > 0)
+    for (const int v : created) m.publish_gaussian(v, old_voxels);
 }
 
 size_t NdtMap::remove_outside(const Eigen::Vector3d& center_map, double radius_m) {
@@ -185,6 +221,7 @@ size_t NdtMap::remove_outside(const Eigen::Vector3d& center_map, double radius_m
   m.voxels = std::move(kept_voxels);
   m.gaussians = std::move(kept_gaussians);
   m.rehash(m.voxels.size());
+  m.rebuild_neighbors();
   return removed;
 }
 

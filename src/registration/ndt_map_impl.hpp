@@ -6,8 +6,12 @@
 // of the inverse covariance}. A lookup touches one or two slots and then one 72-byte Gaussian.
 // The sufficient statistics (count, sum, sum of outer products; relative to the voxel centre so
 // that large map coordinates do not cancel) live in a separate array the hot loop never reads.
+// Each voxel also keeps the Gaussian indices of its 27 neighbours (kNeighborOffsets order, -1 for
+// none), maintained incrementally, so that a 7- or 27-neighbour search costs one hash lookup.
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "wearmap/registration/ndt_map.hpp"
@@ -35,6 +39,11 @@ struct NdtMap::Impl {
     int32_t gaussian = -1;
   };
 
+  // [0] the voxel itself, [1..6] the face neighbours, [7..26] edges and corners.
+  static const Eigen::Vector3i kNeighborOffsets[27];
+  static int opposite_offset(int o);  // index of -kNeighborOffsets[o]
+  using NeighborList = std::array<int32_t, 27>;
+
   NdtMapSettings settings;
   double inv_resolution = 1.0;
   std::vector<Slot> slots;  // size is a power of two
@@ -42,6 +51,7 @@ struct NdtMap::Impl {
   int shift = 64;
   std::vector<NdtVoxelStats> voxels;
   std::vector<NdtGaussian> gaussians;
+  std::vector<NeighborList> neighbors;  // per voxel
 
   // 21 bits per axis: +-2^20 voxels (+-1048 km at 1 m, +-314 km at 0.3 m).
   static constexpr int kBias = 1 << 20;
@@ -74,7 +84,19 @@ struct NdtMap::Impl {
       if (s.key == kEmpty) return -1;
     }
   }
-  Slot* find_slot(uint64_t key);
+  const Slot* find_slot(uint64_t key) const {
+    if (slots.empty()) return nullptr;
+    for (size_t i = home(key);; i = (i + 1) & mask) {
+      const Slot& s = slots[i];
+      if (s.key == key) return &s;
+      if (s.key == kEmpty) return nullptr;
+    }
+  }
+  Slot* find_slot(uint64_t key) { return const_cast<Slot*>(std::as_const(*this).find_slot(key)); }
+  void fill_neighbors(size_t voxel);          // the voxel's list from 27 lookups
+  // The voxel's Gaussian into the lists of its neighbours with index < below.
+  void publish_gaussian(size_t voxel, size_t below);
+  void rebuild_neighbors();
   int insert_voxel(const Eigen::Vector3i& c);  // returns the voxel index (new or existing)
   void rehash(size_t min_capacity);
   void refresh_gaussian(size_t voxel);

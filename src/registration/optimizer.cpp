@@ -72,7 +72,7 @@ bool solve_step(const Linearization& lin, double lambda, bool four_dof, Vector6d
 }  // namespace
 
 RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationSettings& s, size_t num_points,
-                            const LinearizeFn& linearize) {
+                            const LinearizeFn& linearize, const LinearizeFn& cost_only) {
   if (s.max_iterations < 1) throw usage_error("max_iterations", "must be >= 1");
   if (!(s.translation_eps_m > 0) || !(s.rotation_eps_rad > 0))
     throw usage_error("translation_eps_m/rotation_eps_rad", "must be positive");
@@ -90,7 +90,7 @@ RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationS
   add_prior(prior, T, &lin);
   double lambda = 1e-4;
   int iterations = 0;
-  bool converged = false;
+  bool converged = false, last_rejected = false;
   while (iterations < s.max_iterations && lin.num_valid > 0) {
     Vector6d xi;
     if (!solve_step(lin, lambda, four_dof, &xi)) {
@@ -99,8 +99,10 @@ RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationS
       continue;
     }
     const Eigen::Isometry3d T_new = apply_step(T, xi);
-    Linearization lin_new = linearize(T_new);
-    const double data_cost_new = lin_new.cost;
+    // After a rejected trial the next one is likely rejected too: judge it by its cost alone.
+    const bool judge_by_cost = cost_only && last_rejected;
+    Linearization lin_new = judge_by_cost ? cost_only(T_new) : linearize(T_new);
+    double data_cost_new = lin_new.cost;
     add_prior(prior, T_new, &lin_new);
     ++iterations;
     // Termination: the step is below BOTH thresholds. An accepted step counts only if it is nearly
@@ -110,7 +112,13 @@ RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationS
     // that small, so the estimate is stuck within eps (NDT's cost is only piecewise smooth: points
     // crossing voxel faces change their neighbour sets, so its minimum often sits at such a kink).
     const bool small = xi.tail<3>().norm() < s.translation_eps_m && xi.head<3>().norm() < s.rotation_eps_rad;
-    if (lin_new.num_valid > 0 && lin_new.cost <= lin.cost) {
+    last_rejected = !(lin_new.num_valid > 0 && lin_new.cost <= lin.cost);
+    if (!last_rejected) {
+      if (judge_by_cost) {
+        lin_new = linearize(T_new);
+        data_cost_new = lin_new.cost;
+        add_prior(prior, T_new, &lin_new);
+      }
       T = T_new, lin = std::move(lin_new), data_cost = data_cost_new;
       if (small && lambda <= 1.5) converged = true;
       lambda = std::max(lambda * 0.1, 1e-8);

@@ -79,8 +79,11 @@ using LinearizeFn = std::function<Linearization(const Eigen::Isometry3d& T_targe
 
 // Levenberg-Marquardt on the linearizations, with settings.prior, fix_roll_pitch and termination:
 // converged only when a step is below BOTH translation_eps_m and rotation_eps_rad.
+// cost_only (optional) returns a Linearization with only cost and num_valid filled, cheaper than
+// linearize: trial steps after a rejected one are judged with it and only an accepted step is then
+// linearized (near the optimum most trials are rejected; each costs one pass over the points).
 RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationSettings& settings,
-                            size_t num_points, const LinearizeFn& linearize);
+                            size_t num_points, const LinearizeFn& linearize, const LinearizeFn& cost_only = {});
 
 // Pose update of the parametrization above.
 Eigen::Isometry3d apply_step(const Eigen::Isometry3d& T, const Vector6d& xi);

@@ -21,17 +21,14 @@ inline std::unique_ptr<tbb::task_arena> make_arena(int num_threads) {
   return num_threads > 1 ? std::make_unique<tbb::task_arena>(num_threads) : nullptr;
 }
 
-// fn(size_t i, Linearization& acc) adds point i to acc. arena == nullptr: serial. The caller owns
-// the arena (make_arena) so that it is created once per alignment.
-template <typename PointFn>
-Linearization reduce_points(size_t n, tbb::task_arena* arena, const PointFn& fn) {
+// chunk_fn(size_t begin, size_t end, Linearization& acc) adds points [begin, end) to acc (a fresh
+// accumulator per chunk). arena == nullptr: serial. The caller owns the arena (make_arena) so that
+// it is created once per alignment.
+template <typename ChunkFn>
+Linearization reduce_chunks(size_t n, tbb::task_arena* arena, const ChunkFn& chunk_fn) {
   const size_t num_chunks = (n + kReductionChunk - 1) / kReductionChunk;
   std::vector<Linearization> partial(num_chunks);
-  auto chunk = [&](size_t c) {
-    Linearization& acc = partial[c];
-    const size_t end = std::min(n, (c + 1) * kReductionChunk);
-    for (size_t i = c * kReductionChunk; i < end; ++i) fn(i, acc);
-  };
+  auto chunk = [&](size_t c) { chunk_fn(c * kReductionChunk, std::min(n, (c + 1) * kReductionChunk), partial[c]); };
   if (!arena || num_chunks <= 1) {
     for (size_t c = 0; c < num_chunks; ++c) chunk(c);
   } else {
@@ -45,6 +42,14 @@ Linearization reduce_points(size_t n, tbb::task_arena* arena, const PointFn& fn)
   for (const auto& p : partial) total += p;
   total.finish();
   return total;
+}
+
+// fn(size_t i, Linearization& acc) adds point i to acc.
+template <typename PointFn>
+Linearization reduce_points(size_t n, tbb::task_arena* arena, const PointFn& fn) {
+  return reduce_chunks(n, arena, [&](size_t begin, size_t end, Linearization& acc) {
+    for (size_t i = begin; i < end; ++i) fn(i, acc);
+  });
 }
 
 }  // namespace wearmap

@@ -5,6 +5,7 @@
 #include <map>
 #include <random>
 
+#include "../../src/registration/fast_exp.hpp"
 #include "../../src/registration/ndt_map_impl.hpp"
 #include "wearmap/core/error.hpp"
 #include "wearmap/registration/ndt_map.hpp"
@@ -30,7 +31,24 @@ std::map<std::array<int, 3>, std::vector<Eigen::Vector3d>> bucket(const std::vec
   return b;
 }
 
+// Every voxel's neighbour list (kept incrementally for the 7/27-neighbour search) equals fresh
+// lookups of its 27 neighbours.
+void expect_neighbor_lists_match_lookups(const NdtMap& map) {
+  const auto& m = map.impl();
+  ASSERT_EQ(m.neighbors.size(), m.voxels.size());
+  size_t mismatches = 0, non_empty = 0;
+  for (size_t v = 0; v < m.voxels.size(); ++v)
+    for (int o = 0; o < 27; ++o) {
+      const int expected = m.find_gaussian(m.voxels[v].coord + NdtMap::Impl::kNeighborOffsets[o]);
+      mismatches += m.neighbors[v][o] != expected;
+      non_empty += expected >= 0;
+    }
+  EXPECT_EQ(mismatches, 0u);
+  EXPECT_GT(non_empty, 0u);
+}
+
 void expect_matches_brute_force(const NdtMap& map, const std::vector<Eigen::Vector3d>& pts) {
+  expect_neighbor_lists_match_lookups(map);
   const auto& m = map.impl();
   const auto buckets = bucket(pts, m.settings.resolution_m);
   EXPECT_EQ(map.num_voxels(), buckets.size());
@@ -75,6 +93,28 @@ TEST(NdtMap, IncrementalAddEqualsBatchAndThreadsDoNotMatter) {
   for (size_t i = 0; i < pts.size(); i += 3000)
     inc.add(std::vector<Eigen::Vector3d>(pts.begin() + i, pts.begin() + std::min(pts.size(), i + 3000)), 2);
   expect_matches_brute_force(inc, pts);
+}
+
+// Small adds (about one point per voxel each): voxels appear next to old ones and old voxels reach
+// min_points in later adds, so neighbour lists are both looked up and published.
+TEST(NdtMap, NeighborListsStayExactUnderManySmallAdds) {
+  const auto pts = random_points(6000, 4.0, 5);
+  NdtMap map({0.5, 5, 1e-2});
+  for (size_t i = 0; i < pts.size(); i += 150) {
+    map.add(std::vector<Eigen::Vector3d>(pts.begin() + i, pts.begin() + std::min(pts.size(), i + 150)));
+    if (i > 0 && i % 1500 == 0) expect_neighbor_lists_match_lookups(map);
+  }
+  expect_matches_brute_force(map, pts);
+}
+
+TEST(FastExp, MatchesStdExpToAFewUlp) {
+  double worst = 0.0;
+  for (int i = 0; i <= 300000; ++i) {
+    const double a = kExpNegMax * i / 300000.0;
+    worst = std::max(worst, std::abs(exp_neg(a) - std::exp(-a)) / std::exp(-a));
+  }
+  EXPECT_LT(worst, 1e-15);
+  EXPECT_EQ(exp_neg(0.0), 1.0);
 }
 
 TEST(NdtMap, RemoveOutsideKeepsOnlyNearVoxels) {
