@@ -108,6 +108,19 @@ void fold(const Moments& m, const NdtGaussian& G, const Eigen::Vector3d& t, bool
     for (int j = i; j < 3; ++j) H(i, j) += 0.5 * (P[i][j] + P[j][i]) - (i == j ? tr : 0.0);
 }
 
+// A batch of (point, Gaussian) pairs in structure-of-arrays form, so that the per-pair algebra
+// runs four pairs per instruction (v4d). Filled point by point, processed when nearly full.
+constexpr int kBatch = 128, kBatchCap = kBatch + 28;  // room for one more point's 27 pairs + padding
+struct Batch {
+  alignas(32) double y[3][kBatchCap], x[3][kBatchCap], u[6][kBatchCap], c[3][kBatchCap], e[kBatchCap];
+  int32_t gi[kBatchCap], point[kBatchCap];
+  int n = 0, points = 0;
+};
+thread_local Batch tl_batch;
+
+WEARMAP_INLINE v4d load4(const double* p) { return *reinterpret_cast<const v4d*>(p); }
+WEARMAP_INLINE void store4(double* p, v4d v) { *reinterpret_cast<v4d*>(p) = v; }
+
 struct Kernel {
   const NdtMap::Impl& map;
   const std::vector<Eigen::Vector3d>& source;
@@ -116,22 +129,17 @@ struct Kernel {
   uint64_t offset_keys[27];
   bool full;
 
-  // The (point, Gaussian) pairs of point q within reach (exponent a <= kMaxExponent): Gaussian
-  // index, c = C x and a = d2/2 x^T c; returns their number. No lambdas here or in the chunk loops:
-  // GCC does not inline a lambda into a target clone, and the loop would lose AVX2/FMA.
-  struct Pair {
-    int gi;
-    double c[3], a;
-  };
-  WEARMAP_INLINE int gather(const Eigen::Vector3d& q, Pair* pairs) const {
+  // Appends the pairs of point y (+ t) to b: candidates from the voxel's neighbour list in the usual
+  // case (the point lies in a mapped voxel), else (an empty voxel next to mapped ones) by lookups.
+  WEARMAP_INLINE void gather(const Eigen::Vector3d& y, const Eigen::Vector3d& t, Batch& b) const {
+    const Eigen::Vector3d q = y + t;
     const double f[3] = {q.x() * map.inv_resolution, q.y() * map.inv_resolution, q.z() * map.inv_resolution};
     constexpr double kLimit = NdtMap::Impl::kBias - 2;
-    if (!(std::abs(f[0]) < kLimit && std::abs(f[1]) < kLimit && std::abs(f[2]) < kLimit)) return 0;
-    int c[3];
-    for (int a = 0; a < 3; ++a) c[a] = int(f[a]) - (f[a] < int(f[a]));  // floor
-    const uint64_t key = NdtMap::Impl::pack(Eigen::Vector3i(c[0], c[1], c[2]));
-    // Candidates: from the voxel's neighbour list in the usual case (the point lies in a mapped
-    // voxel), else (an empty voxel next to mapped ones) by looking the neighbours up.
+    const int pt = b.points++;
+    if (!(std::abs(f[0]) < kLimit && std::abs(f[1]) < kLimit && std::abs(f[2]) < kLimit)) return;
+    int cell[3];
+    for (int a = 0; a < 3; ++a) cell[a] = int(f[a]) - (f[a] < int(f[a]));  // floor
+    const uint64_t key = NdtMap::Impl::pack(Eigen::Vector3i(cell[0], cell[1], cell[2]));
     int32_t candidates[27];
     int n = 0;
     if (const NdtMap::Impl::Slot* slot = map.find_slot(key)) {
@@ -145,33 +153,57 @@ struct Kernel {
     } else {
       for (int o = 1; o < num_offsets; ++o) candidates[n++] = map.find_gaussian_key(key + offset_keys[o]);
     }
-    int np = 0;
     for (int m = 0; m < n; ++m) {
       const int gi = candidates[m];
       if (gi < 0) continue;
       const NdtGaussian& G = map.gaussians[gi];
-      const double x0 = q.x() - G.mean.x(), x1 = q.y() - G.mean.y(), x2 = q.z() - G.mean.z();
-      const double* u = G.icov;
-      Pair& p = pairs[np];
-      p.c[0] = u[0] * x0 + u[1] * x1 + u[2] * x2;
-      p.c[1] = u[1] * x0 + u[3] * x1 + u[4] * x2;
-      p.c[2] = u[2] * x0 + u[4] * x1 + u[5] * x2;
-      p.a = 0.5 * k.d2 * (x0 * p.c[0] + x1 * p.c[1] + x2 * p.c[2]);
-      p.gi = gi;
-      np += p.a <= kMaxExponent;
+      const int j = b.n++;
+      for (int a = 0; a < 3; ++a) b.y[a][j] = y(a), b.x[a][j] = q(a) - G.mean(a);
+      for (int a = 0; a < 6; ++a) b.u[a][j] = G.icov[a];
+      b.gi[j] = gi;
+      b.point[j] = pt;
     }
-    return np;
+  }
+
+  // c = C x, e = exp(-d2/2 x^T c) (0 beyond kMaxExponent and in the padding), four pairs at a time;
+  // then the cost (in pair order) and the number of points with at least one pair.
+  WEARMAP_INLINE void evaluate(Batch& b, Linearization& acc) const {
+    const int n4 = (b.n + 3) & ~3;
+    for (int j = b.n; j < n4; ++j) {  // padding lanes: x = 0, masked below
+      for (int a = 0; a < 3; ++a) b.y[a][j] = b.x[a][j] = 0.0;
+      for (int a = 0; a < 6; ++a) b.u[a][j] = 0.0;
+    }
+    const double half_d2 = 0.5 * k.d2;
+    for (int j = 0; j < n4; j += 4) {
+      const v4d x0 = load4(b.x[0] + j), x1 = load4(b.x[1] + j), x2 = load4(b.x[2] + j);
+      const v4d u0 = load4(b.u[0] + j), u1 = load4(b.u[1] + j), u2 = load4(b.u[2] + j);
+      const v4d u3 = load4(b.u[3] + j), u4 = load4(b.u[4] + j), u5 = load4(b.u[5] + j);
+      const v4d c0 = u0 * x0 + u1 * x1 + u2 * x2;
+      const v4d c1 = u1 * x0 + u3 * x1 + u4 * x2;
+      const v4d c2 = u2 * x0 + u4 * x1 + u5 * x2;
+      v4d a = half_d2 * (x0 * c0 + x1 * c1 + x2 * c2);
+      const v4i within = a <= kMaxExponent;
+      a = within ? a : kMaxExponent;  // keeps exp_neg in its domain; masked to 0 next
+      const v4d e = (v4d)((v4i)exp_neg(a) & within);
+      store4(b.c[0] + j, c0), store4(b.c[1] + j, c1), store4(b.c[2] + j, c2), store4(b.e + j, e);
+    }
+    for (int j = b.n; j < n4; ++j) b.e[j] = 0.0;
+    int last_point = -1;
+    for (int j = 0; j < b.n; ++j) {
+      if (b.e[j] == 0.0) continue;
+      acc.cost += k.d1 * b.e[j];
+      if (b.point[j] != last_point) ++acc.num_valid, last_point = b.point[j];
+    }
   }
 
   // Point score -d1 exp(-d2/2 x^T C x) (eq. 6.9); we minimize its negative: cost d1 e (d1 < 0).
   WEARMAP_HOT_CLONES void cost_chunk(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t begin,
                                      size_t end, Linearization& acc) const {
-    Pair pairs[27];
-    for (size_t i = begin; i < end; ++i) {
-      const int np = gather(R * source[i] + t, pairs);
-      if (np == 0) continue;
-      for (int m = 0; m < np; ++m) acc.cost += k.d1 * exp_neg(pairs[m].a);
-      ++acc.num_valid;
+    Batch& b = tl_batch;
+    for (size_t i = begin; i < end;) {
+      b.n = b.points = 0;
+      for (; i < end && b.n < kBatch; ++i) gather(R * source[i], t, b);
+      evaluate(b, acc);
     }
   }
 
@@ -180,42 +212,45 @@ struct Kernel {
     Scratch& sc = tl_scratch;
     if (sc.moments.size() < map.gaussians.size()) sc.moments.resize(map.gaussians.size());
     Moments* moments = sc.moments.data();
-    double r[21] = {};  // rank-one part, upper triangle of the 6x6 row by row
-    Pair pairs[27];
-    double wts[27];
-    for (size_t i = begin; i < end; ++i) {
-      const Eigen::Vector3d y = R * source[i];
-      const int np = gather(y + t, pairs);
-      if (np == 0) continue;
-      for (int m = 0; m < np; ++m) wts[m] = exp_neg(pairs[m].a);
-      for (int m = 0; m < np; ++m) {
-        const Pair& p = pairs[m];
-        const double e = wts[m];
-        const double w = -k.d1 * k.d2 * e;  // > 0
-        acc.cost += k.d1 * e;
-        Moments& mo = moments[p.gi];
-        if (mo.s0 == 0.0) sc.touched.push_back(p.gi);
-        const double wx = w * y.x(), wy = w * y.y(), wz = w * y.z();
+    Batch& b = tl_batch;
+    const v4d zero = {0, 0, 0, 0};
+    v4d r[21];  // rank-one part, upper triangle of the 6x6 row by row, per lane
+    for (auto& v : r) v = zero;
+    const double w_scale = -k.d1 * k.d2;  // w = -d1 d2 e > 0
+    const double wd_scale = w_scale * k.d2;
+    for (size_t i = begin; i < end;) {
+      b.n = b.points = 0;
+      for (; i < end && b.n < kBatch; ++i) gather(R * source[i], t, b);
+      evaluate(b, acc);
+      for (int j = 0; j < b.n; ++j) {  // moments: a scatter to the pair's Gaussian
+        if (b.e[j] == 0.0) continue;
+        const double w = w_scale * b.e[j];
+        const double y0 = b.y[0][j], y1 = b.y[1][j], y2 = b.y[2][j];
+        Moments& mo = moments[b.gi[j]];
+        if (mo.s0 == 0.0) sc.touched.push_back(b.gi[j]);
+        const double wx = w * y0, wy = w * y1, wz = w * y2;
         mo.s0 += w;
         mo.s1[0] += wx, mo.s1[1] += wy, mo.s1[2] += wz;
-        mo.s2[0] += wx * y.x(), mo.s2[1] += wx * y.y(), mo.s2[2] += wx * y.z();
-        mo.s2[3] += wy * y.y(), mo.s2[4] += wy * y.z(), mo.s2[5] += wz * y.z();
-        if (!full) continue;
-        const double* c = p.c;
-        const double j[6] = {y.y() * c[2] - y.z() * c[1], y.z() * c[0] - y.x() * c[2], y.x() * c[1] - y.y() * c[0],
-                             c[0], c[1], c[2]};
-        const double wd = w * k.d2;
+        mo.s2[0] += wx * y0, mo.s2[1] += wx * y1, mo.s2[2] += wx * y2;
+        mo.s2[3] += wy * y1, mo.s2[4] += wy * y2, mo.s2[5] += wz * y2;
+      }
+      if (!full) continue;
+      const int n4 = (b.n + 3) & ~3;
+      for (int j = 0; j < n4; j += 4) {  // rank-one part -w d2 j j^T, j = [y x c; c]
+        const v4d y0 = load4(b.y[0] + j), y1 = load4(b.y[1] + j), y2 = load4(b.y[2] + j);
+        const v4d c0 = load4(b.c[0] + j), c1 = load4(b.c[1] + j), c2 = load4(b.c[2] + j);
+        const v4d wd = wd_scale * load4(b.e + j);
+        const v4d jv[6] = {y1 * c2 - y2 * c1, y2 * c0 - y0 * c2, y0 * c1 - y1 * c0, c0, c1, c2};
         int n = 0;
-        for (int a = 0; a < 6; ++a) {
-          const double wj = wd * j[a];
-          for (int b = a; b < 6; ++b) r[n++] -= wj * j[b];
+        for (int p = 0; p < 6; ++p) {
+          const v4d wj = wd * jv[p];
+          for (int q = p; q < 6; ++q) r[n++] -= wj * jv[q];
         }
       }
-      ++acc.num_valid;
     }
     int n = 0;
-    for (int a = 0; a < 6; ++a)
-      for (int b = a; b < 6; ++b) acc.H(a, b) += r[n++];
+    for (int p = 0; p < 6; ++p)
+      for (int q = p; q < 6; ++q, ++n) acc.H(p, q) += (r[n][0] + r[n][1]) + (r[n][2] + r[n][3]);
     for (const int gi : sc.touched) {
       fold(moments[gi], map.gaussians[gi], t, full, acc);
       moments[gi] = Moments{};

@@ -115,6 +115,14 @@ TEST(FastExp, MatchesStdExpToAFewUlp) {
   }
   EXPECT_LT(worst, 1e-15);
   EXPECT_EQ(exp_neg(0.0), 1.0);
+  double worst4 = 0.0;  // the four-lane version
+  for (int i = 0; i <= 300000; i += 4) {
+    v4d a;
+    for (int l = 0; l < 4; ++l) a[l] = kExpNegMax * (i + l) / 300003.0;
+    const v4d e = exp_neg(a);
+    for (int l = 0; l < 4; ++l) worst4 = std::max(worst4, std::abs(e[l] - std::exp(-a[l])) / std::exp(-a[l]));
+  }
+  EXPECT_LT(worst4, 1e-15);
 }
 
 TEST(NdtMap, RemoveOutsideKeepsOnlyNearVoxels) {
