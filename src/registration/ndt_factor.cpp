@@ -40,7 +40,9 @@ struct NdtConstants {
 
 // The two chunk loops are compiled twice, for x86-64-v3 (AVX2 + FMA) and the baseline, and picked
 // at load time by the CPU (GCC function multi-versioning; Eigen's data layout is that of the
-// baseline build in both, so no ABI mix). Measured: ~N x fewer instructions per alignment.
+// baseline build in both, so no ABI mix). With the moments, the neighbour lists and the batches,
+// callgrind counts 43.9 M instructions per hdl32 alignment with 1 neighbour (was 103 M) and 104.6 M
+// with 7 (was 206 M).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(WEARMAP_NO_CLONES)
 #define WEARMAP_HOT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else

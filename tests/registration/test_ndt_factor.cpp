@@ -85,5 +85,20 @@ TEST(NdtFactor, HessianAndScoreMatchBruteForce) {
     }
 }
 
+// The returned rotation is orthonormal to rounding (steps are re-orthonormalized, not just chained).
+TEST(NdtFactor, ReturnedRotationIsOrthonormal) {
+  const test::Scene scene = test::room_scene();
+  const auto target = test::sample_scene(scene, 30.0, 0.003, 23);
+  const Eigen::Isometry3d T_true = pose_from_xyz_rpy_deg({0.3, 0.2, 0.0}, {2, 1, 8});
+  const auto source = test::transform(T_true.inverse(), test::sample_scene(scene, 30.0, 0.003, 24));
+  NdtMap map({0.7, 5, 1e-2});
+  map.add(target);
+  const RegistrationResult r = align_ndt(map, source, Eigen::Isometry3d::Identity(), RegistrationSettings{});
+  const Eigen::Matrix3d R = r.T_target_source.linear();
+  EXPECT_LT((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 1e-14);
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-14);
+  EXPECT_GT(r.iterations, 2);
+}
+
 }  // namespace
 }  // namespace wearmap
