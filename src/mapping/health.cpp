@@ -1,10 +1,22 @@
 #include "wearmap/mapping/health.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 
 #include "wearmap/core/pose.hpp"
 
 namespace wearmap {
+
+double translation_conditioning(const RegistrationResult& r) {
+  // Tangent order of H is [rotation, translation] (registration/optimizer.cpp).
+  const Eigen::Matrix3d Ht = r.H.block<3, 3>(3, 3);
+  if (!Ht.allFinite()) return 0.0;
+  if (Ht.isZero(0.0)) return std::numeric_limits<double>::quiet_NaN();  // no Hessian: nothing to judge
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(Ht, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d ev = es.eigenvalues();
+  return ev(2) > 0.0 ? std::max(ev(0), 0.0) / ev(2) : 0.0;
+}
 
 std::vector<std::string> judge_registration(const HealthInput& in, const RunConfig& c) {
   std::vector<std::string> flags;
@@ -12,9 +24,12 @@ std::vector<std::string> judge_registration(const HealthInput& in, const RunConf
   if (!r.converged) flags.push_back("not_converged");
   const double fitness = r.num_points ? double(r.num_correspondences) / double(r.num_points) : 0.0;
   if (fitness < c.health_min_fitness) flags.push_back("low_fitness");
-  if (c.health_min_eigenvalue > 0.0 && r.num_points > 0 &&
-      r.min_eigenvalue / double(r.num_points) < c.health_min_eigenvalue)
-    flags.push_back("degenerate");
+  if (in.score_reference < 0.0 && r.score_per_point > kLowScoreRatio * in.score_reference)
+    flags.push_back("low_score");
+  const bool weak = translation_conditioning(r) < kDegenerateConditioning ||
+                    (c.health_min_eigenvalue > 0.0 && r.num_points > 0 &&
+                     r.min_eigenvalue / double(r.num_points) < c.health_min_eigenvalue);
+  if (weak) flags.push_back("degenerate");
   constexpr double kDeg = 180.0 / M_PI;
   if (translation_error_m(in.T_guess, in.T_result) > c.health_jump_m ||
       rotation_error_deg(in.T_guess, in.T_result) > c.health_jump_deg)

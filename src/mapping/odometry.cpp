@@ -1,7 +1,10 @@
 #include "wearmap/mapping/odometry.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
+#include <optional>
 
 #include "wearmap/core/pose.hpp"
 #include "wearmap/mapping/health.hpp"
@@ -20,7 +23,22 @@ struct Odometry::Impl {
   Eigen::Isometry3d V_last = Eigen::Isometry3d::Identity();  // T_prev-1_prev (last sweep-to-sweep motion)
   Eigen::Matrix3d R_world_ground = Eigen::Matrix3d::Identity();
 
+  std::deque<double> recent_scores;  // score per point of the last accepted sweeps
+
   explicit Impl(const OdometrySetup& s) : setup(s), map(s.config) {}
+
+  // Median of recent_scores (what a healthy sweep scores here); 0 when unknown.
+  double score_reference() const {
+    if (recent_scores.empty()) return 0.0;
+    std::vector<double> v(recent_scores.begin(), recent_scores.end());
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  }
+  void remember_score(double score) {
+    constexpr size_t kRecent = 10;
+    recent_scores.push_back(score);
+    if (recent_scores.size() > kRecent) recent_scores.pop_front();
+  }
 
   bool imu() const { return setup.use_imu && setup.imu && !setup.imu->empty(); }
   bool prealign() const { return imu() && setup.config.imu_mode != "prior"; }
@@ -54,6 +72,81 @@ struct Odometry::Impl {
                                        const Eigen::Isometry3d& motion, double dt, PointCloud* deskewed) const {
     *deskewed = setup.use_deskew && body.has_time() ? deskew(body, sweep_motion(t, t_sweep, motion, dt)) : body;
     return voxel_downsample(*deskewed, setup.config.reg_voxel_m, setup.config.num_threads).xyz;
+  }
+
+  struct RetryResult {
+    bool accepted = false;
+    RegistrationResult fine;
+    std::vector<std::string> flags;
+    std::vector<Eigen::Vector3d> points_body;  // deskewed with the retry's motion
+    PointCloud deskewed_body;
+  };
+
+  // The retry of a suspicious sweep: coarse alignments from several starts, the best (lowest cost)
+  // refined at the fine resolution. The starts are the motion-model guess, no motion since the last
+  // sweep, and the guess turned about the body's vertical by +-kTurnStepDeg and twice that: the
+  // constant-velocity model cannot foresee a sudden turn, and without the IMU a wearer turning
+  // 90 deg in 0.3 s is ~30 deg off the guess, outside NDT's basin even at the coarse resolution.
+  // Each start's sweep is deskewed with the motion that start implies (a sweep taken in such a turn
+  // is smeared by the turn itself), the refined one with the motion of the best coarse result.
+  // Accepted when healthy, when it lands where the first attempt did (two resolutions, two starts),
+  // or when its only complaint is the jump from the guess.
+  RetryResult retry(const OdometryFrame& f, const PointCloud& body, double t, double t_sweep, double dt,
+                    const RotationPrior& prior, const std::optional<Eigen::Matrix3d>& R_imu) const {
+    constexpr double kTurnStepDeg = 25.0;
+    std::vector<Eigen::Isometry3d> starts = {f.T_guess, T_prev};
+    for (double k : {1.0, -1.0, 2.0, -2.0}) {
+      Eigen::Isometry3d T = f.T_guess;
+      T.linear() = T.linear() * Eigen::AngleAxisd(k * kTurnStepDeg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).matrix();
+      starts.push_back(T);
+    }
+    const bool redeskew = setup.use_deskew && body.has_time();
+    std::vector<RegistrationResult> coarse;
+    size_t best = 0;
+    PointCloud scratch;
+    for (size_t i = 0; i < starts.size(); ++i) {
+      const std::vector<Eigen::Vector3d> pts =
+          i > 0 && redeskew ? prepare(body, t, t_sweep, T_prev.inverse() * starts[i], dt, &scratch) : f.points_body;
+      coarse.push_back(map.align(pts, starts[i], prior, true));
+      if (coarse[i].num_correspondences > 0 && coarse[i].score < coarse[best].score) best = i;
+    }
+    RetryResult out;
+    if (redeskew) {
+      out.points_body = prepare(body, t, t_sweep, T_prev.inverse() * coarse[best].T_target_source, dt, &out.deskewed_body);
+    } else {
+      out.points_body = f.points_body;
+      out.deskewed_body = f.deskewed_body;
+    }
+    out.fine = map.align(out.points_body, coarse[best].T_target_source, prior, false);
+    const Eigen::Isometry3d& T = out.fine.T_target_source;
+    HealthInput h{&out.fine, f.T_guess, T, T_prev, R_imu, score_reference()};
+    out.flags = judge_registration(h, setup.config);
+    auto near = [&T](const Eigen::Isometry3d& A, double m, double deg) {
+      return translation_error_m(A, T) < m && rotation_error_deg(A, T) < deg;
+    };
+    // Two resolutions from two starting points (the first attempt) agreeing: accepted as before.
+    const bool agrees_with_first = out.fine.converged && near(f.reg.T_target_source, 0.03, 0.5);
+    // The fine step may stop at the iteration cap oscillating around an NDT kink: it has settled
+    // when it stayed within 5 cm / 0.5 deg of the converged coarse result it started from.
+    const bool settled = out.fine.converged || (coarse[best].converged && near(coarse[best].T_target_source, 0.05, 0.5));
+    // A jump from the guess alone does not reject a retry that matches the map as well as recent
+    // sweeps do (score, fitness, conditioning, IMU): then the guess was the poor one, not the sweep.
+    auto only_jump = [&](const std::vector<std::string>& flags, bool ok_unconverged) {
+      std::vector<std::string> rest;
+      for (const auto& flag : flags)
+        if (flag != "jump" && !(flag == "not_converged" && ok_unconverged)) rest.push_back(flag);
+      return !needs_retry(rest);
+    };
+    out.accepted = !needs_retry(out.flags) || agrees_with_first || (settled && only_jump(out.flags, true));
+    // The first attempt, when its only complaint was the jump and it scores better, is kept.
+    if (only_jump(f.flags, false) && f.reg.score_per_point < out.fine.score_per_point) {
+      out.accepted = true;
+      out.fine = f.reg;
+      out.flags = f.flags;
+      out.points_body = f.points_body;
+      out.deskewed_body = f.deskewed_body;
+    }
+    return out;
   }
 
   RotationPrior rotation_prior(double t) const {
@@ -106,24 +199,18 @@ OdometryFrame Odometry::process(double t, double t_sweep, const PointCloud& body
     f.points_body = m.prepare(body, t, t_sweep, motion_est, dt, &f.deskewed_body);
     f.reg = m.map.align(f.points_body, f.reg.T_target_source, prior, false);
   }
-  HealthInput h{&f.reg, f.T_guess, f.reg.T_target_source, m.T_prev, R_imu};
+  HealthInput h{&f.reg, f.T_guess, f.reg.T_target_source, m.T_prev, R_imu, m.score_reference()};
   f.flags = judge_registration(h, m.setup.config);
   f.T_world_body = f.reg.T_target_source;
   if (needs_retry(f.flags)) {
-    // Retry from the motion-model guess at the coarse resolution, then refine at the fine one.
-    RegistrationResult coarse = m.map.align(f.points_body, f.T_guess, prior, true);
-    RegistrationResult fine = m.map.align(f.points_body, coarse.T_target_source, prior, false);
-    HealthInput h2{&fine, f.T_guess, fine.T_target_source, m.T_prev, R_imu};
-    std::vector<std::string> flags2 = judge_registration(h2, m.setup.config);
-    // Accepted when healthy, or when both attempts (two resolutions, two starting points) land on
-    // the same pose: then the guess was the poor one (e.g. a sudden turn without IMU).
-    const bool agree = translation_error_m(f.reg.T_target_source, fine.T_target_source) < 0.03 &&
-                       rotation_error_deg(f.reg.T_target_source, fine.T_target_source) < 0.5 && fine.converged;
-    if (!needs_retry(flags2) || agree) {
-      f.reg = fine;
-      f.T_world_body = fine.T_target_source;
-      flags2.push_back("recovered");
-      f.flags = flags2;
+    Impl::RetryResult retry = m.retry(f, body, t, t_sweep, dt, prior, R_imu);
+    if (retry.accepted) {
+      f.reg = retry.fine;
+      f.points_body = std::move(retry.points_body);
+      f.deskewed_body = std::move(retry.deskewed_body);
+      f.T_world_body = retry.fine.T_target_source;
+      f.flags = retry.flags;
+      f.flags.push_back("recovered");
     } else {
       f.T_world_body = f.T_guess;  // IMU + motion model; not added to the map
       f.added_to_map = false;
@@ -133,6 +220,7 @@ OdometryFrame Odometry::process(double t, double t_sweep, const PointCloud& body
   // Scan-to-scan: the next target is this sweep even after a fallback (placed at the guess), or the
   // target would age and every later sweep fail too.
   if (f.added_to_map || m.setup.config.mode == "scan-to-scan") m.map.add(f.points_body, f.T_world_body);
+  if (f.added_to_map) m.remember_score(f.reg.score_per_point);
   m.V_last = m.T_prev.inverse() * f.T_world_body;
   m.dt_last = dt;
   m.T_prev = f.T_world_body;

@@ -103,10 +103,12 @@ inline void expect_no_output(const fs::path& p) {
   } else {
     EXPECT_FALSE(fs::exists(p, ec)) << p << " was written although the command failed";
   }
-  if (fs::is_directory(p.parent_path(), ec))
-    for (const auto& e : fs::directory_iterator(p.parent_path()))
+  if (fs::is_directory(p.parent_path(), ec)) {
+    for (const auto& e : fs::directory_iterator(p.parent_path())) {
       EXPECT_EQ(e.path().filename().string().find(p.filename().string() + "."), std::string::npos)
           << "temporary file left: " << e.path();
+    }
+  }
 }
 
 // An ASCII PCD of the given points (x y z), NaN / Inf written as PCL does ("nan", "inf").

@@ -152,8 +152,8 @@ TEST_F(BadRecordings, BrokenSweepFiles) {
   expect_no_output(dir_ / "o2");
 }
 
-// Empty, single-point and single-plane sweeps are skipped and counted (RunConfig::min_points) or
-// flagged; a recording with nothing registrable is an error, never an empty "successful" map.
+// Empty and single-point sweeps are skipped and counted (RunConfig::min_points), single-plane sweeps
+// flagged degenerate; a recording with nothing registrable is an error, never an empty "successful" map.
 TEST_F(BadRecordings, DegenerateSweeps) {
   const fs::path d = dataset("degenerate");
   spit(d / "lidar/1.pcd", ascii_pcd({}));
@@ -167,9 +167,13 @@ TEST_F(BadRecordings, DegenerateSweeps) {
   spit(flat / "rig.yaml", kRig);
   for (int k = 0; k < 3; ++k) spit(flat / "lidar" / (std::to_string(k) + ".pcd"), ascii_pcd(k == 1 ? std::vector<std::array<double, 3>>{} : plane));
   const CliResult p = cli({"run", flat.string(), "--out", (dir_ / "o2").string(), "--set", "evaluate=false"});
-  EXPECT_EQ(p.signal, 0);
-  if (p.exit_code == 0) expect_warning(p, {"sweep"});
-  else expect_error(p, {"flat"});
+  // The plane sweep 2 registers to the plane map of sweep 0 and is flagged degenerate in frames.csv.
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  expect_warning(p, {"sweep"});
+  const auto rows = lines_of(slurp(dir_ / "o2/frames.csv"));
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[3].rfind("2,", 0), 0u) << rows[3];
+  EXPECT_NE(rows[3].find("degenerate"), std::string::npos) << rows[3];
   const fs::path none = dir_ / "none";
   spit(none / "rig.yaml", kRig);
   for (int k = 0; k < 3; ++k) spit(none / "lidar" / (std::to_string(k) + ".pcd"), ascii_pcd({{1, 2, 3}}));

@@ -2,8 +2,9 @@
 // The registration loop of one LiDAR (the paper, Section 3.2): each prepared sweep (body frame) is
 // deskewed, downsampled and registered either to the previous sweep (scan-to-scan, poses chained)
 // or to the incrementally updated map of all earlier sweeps (scan-to-map), from a constant-velocity
-// guess whose rotation comes from the IMU. Suspicious registrations are retried coarser, and fall
-// back to the guess (not added to the map) when still bad.
+// guess whose rotation comes from the IMU. Suspicious registrations (health.hpp) are retried from
+// several starts at the coarse resolution (the guess, no motion, the guess turned +-25 / +-50 deg)
+// and refined, and fall back to the guess (not added to the map) when still bad.
 #include <Eigen/Geometry>
 #include <memory>
 #include <optional>
