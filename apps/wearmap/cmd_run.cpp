@@ -73,9 +73,14 @@ RecordingOptions recording_options(const RunCliOptions& o) {
   return r;
 }
 
+// The first SIGINT asks the run to stop after the current sweep (and write what it has); the handler
+// then restores the default action, so a second Ctrl-C ends the process at once.
 void install_sigint() {
   g_stop = false;
-  std::signal(SIGINT, [](int) { g_stop = true; });
+  std::signal(SIGINT, [](int) {
+    g_stop = true;
+    std::signal(SIGINT, SIG_DFL);
+  });
 }
 
 RunOptions progress_options(const std::string& what) {
@@ -104,7 +109,16 @@ cli::Runner setup(CLI::App& sub) {
     wearmap::prepare_output_dir(o->out, o->force);
     Recording rec = open_recording(o->input, cli::recording_options(*o));
     cli::install_sigint();
-    const RunResult r = run_pipeline(rec, config, cli::progress_options("wearmap run"));
+    RunResult r;
+    try {
+      r = run_pipeline(rec, config, cli::progress_options("wearmap run"));
+    } catch (const wearmap::Error&) {
+      if (!cli::g_stop) throw;
+      // Interrupted before the first sweep was done: there is nothing consistent to write.
+      if (cli::stderr_is_tty()) std::fprintf(stderr, "\n");
+      std::fprintf(stderr, "wearmap: interrupted before the first sweep: nothing written to %s\n", o->out.c_str());
+      return 130;
+    }
     if (cli::stderr_is_tty()) std::fprintf(stderr, "\n");
     // A walk where no sweep could be registered has no map: an error, not an empty "successful" run.
     if (r.stats.registered == 0 && !r.interrupted)
@@ -135,7 +149,8 @@ cli::Runner setup(CLI::App& sub) {
                   r.evaluation.reference.ok_count);
     std::printf("outputs in %s\n", o->out.c_str());
     if (r.interrupted) {
-      std::fprintf(stderr, "wearmap: interrupted: wrote the partial outputs of %zu sweeps\n", s.sweeps);
+      std::fprintf(stderr, "wearmap: interrupted after %zu sweeps: wrote their partial outputs (%zu poses) to %s\n",
+                   s.sweeps, r.trajectory.size(), o->out.c_str());
       return 130;
     }
     return 0;
