@@ -6,10 +6,15 @@
 // cache misses per lookup. Here a table entry is 8 bytes (32-bit fingerprint of the key's hash +
 // 32-bit slot), linear probing, load <= 1/2; the caller keeps the full key in its slot record and
 // confirms a fingerprint match there (the record is touched anyway to accumulate the point).
+#include <sys/mman.h>
+
 #include <Eigen/Core>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <new>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace wearmap::detail {
@@ -40,6 +45,54 @@ struct KeyPacker {
   Eigen::Vector3d centre(uint64_t k) const { return *origin + (unpack(k).array() + 0.5).matrix() / inv; }
 };
 
+// Zero-filled memory. Blocks of >= 4 MB are mmap'ed 2 MB-aligned with transparent huge pages
+// requested: the output map (tens of MB) is accessed at random, and with 4 KB pages nearly every
+// access would also miss the TLB and every first touch fault.
+class ZeroedBuffer {
+ public:
+  ZeroedBuffer() = default;
+  explicit ZeroedBuffer(size_t bytes) : bytes_(bytes) {
+    if (bytes == 0) return;
+    constexpr size_t kHuge = size_t{2} << 20;
+    if (bytes >= 2 * kHuge) {
+      map_bytes_ = (bytes + kHuge - 1) / kHuge * kHuge + kHuge;
+      void* p = ::mmap(nullptr, map_bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (p == MAP_FAILED) throw std::bad_alloc();
+      base_ = p;
+      data_ = reinterpret_cast<void*>((reinterpret_cast<uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1));
+      ::madvise(data_, map_bytes_ - kHuge, MADV_HUGEPAGE);  // a hint: ignored where THP is off
+    } else {
+      data_ = std::calloc(bytes, 1);
+      if (!data_) throw std::bad_alloc();
+    }
+  }
+  ~ZeroedBuffer() { release(); }
+  ZeroedBuffer(ZeroedBuffer&& o) noexcept { *this = std::move(o); }
+  ZeroedBuffer& operator=(ZeroedBuffer&& o) noexcept {
+    if (this != &o) {
+      release();
+      base_ = std::exchange(o.base_, nullptr);
+      data_ = std::exchange(o.data_, nullptr);
+      map_bytes_ = std::exchange(o.map_bytes_, 0);
+      bytes_ = std::exchange(o.bytes_, 0);
+    }
+    return *this;
+  }
+  void* data() const { return data_; }
+  size_t bytes() const { return bytes_; }
+
+ private:
+  void release() {
+    if (base_) ::munmap(base_, map_bytes_);
+    else std::free(data_);
+    base_ = data_ = nullptr;
+    map_bytes_ = bytes_ = 0;
+  }
+  void* base_ = nullptr;  // mmap'ed (else data_ is calloc'ed)
+  void* data_ = nullptr;
+  size_t map_bytes_ = 0, bytes_ = 0;
+};
+
 inline uint64_t mix64(uint64_t k) {  // splitmix64 finalizer: voxel keys are highly regular
   k ^= k >> 30;
   k *= 0xbf58476d1ce4e5b9ULL;
@@ -56,20 +109,20 @@ class SlotTable {
   // The slot of key, or kNone. key_of(slot) returns the full key stored by the caller.
   template <class KeyOf>
   uint32_t find(uint64_t key, const KeyOf& key_of) const {
-    if (entries_.empty()) return kNone;
+    if (cap_ == 0) return kNone;
     const uint64_t h = mix64(key);
     const uint32_t fp = static_cast<uint32_t>(h >> 32);
     for (size_t i = h & mask_;; i = (i + 1) & mask_) {
       const uint64_t e = entries_[i];
       if (e == kEmpty) return kNone;
-      if (static_cast<uint32_t>(e >> 32) == fp && key_of(static_cast<uint32_t>(e)) == key) return static_cast<uint32_t>(e);
+      if (static_cast<uint32_t>(e >> 32) == fp && key_of(slot_of(e)) == key) return slot_of(e);
     }
   }
 
   // The slot of key; when absent, inserts it as new_slot (and sets *inserted).
   template <class KeyOf>
   uint32_t find_or_insert(uint64_t key, uint32_t new_slot, const KeyOf& key_of, bool* inserted) {
-    if (2 * (size_ + 1) > entries_.size()) grow(key_of, size_ + 1);
+    if (2 * (size_ + 1) > cap_) grow(key_of, size_ + 1);
     return find_or_insert_hashed(key, mix64(key), new_slot, key_of, inserted);
   }
 
@@ -80,14 +133,14 @@ class SlotTable {
     for (size_t i = h & mask_;; i = (i + 1) & mask_) {
       const uint64_t e = entries_[i];
       if (e == kEmpty) {
-        entries_[i] = (static_cast<uint64_t>(fp) << 32) | new_slot;
+        entries_[i] = (static_cast<uint64_t>(fp) << 32) | (uint64_t{new_slot} + 1);
         ++size_;
         *inserted = true;
         return new_slot;
       }
-      if (static_cast<uint32_t>(e >> 32) == fp && key_of(static_cast<uint32_t>(e)) == key) {
+      if (static_cast<uint32_t>(e >> 32) == fp && key_of(slot_of(e)) == key) {
         *inserted = false;
-        return static_cast<uint32_t>(e);
+        return slot_of(e);
       }
     }
   }
@@ -95,53 +148,53 @@ class SlotTable {
   // Room for n keys in total without growing.
   template <class KeyOf>
   void reserve(size_t n, const KeyOf& key_of) {
-    if (2 * n > entries_.size()) grow(key_of, n);
+    if (2 * n > cap_) grow(key_of, n);
   }
 
   // Software prefetch of the first probe of hash h (batched inserts hide the memory latency: the
   // table is tens of MB, one random DRAM access per point otherwise).
   void prefetch(uint64_t h) const {
-    if (!entries_.empty()) __builtin_prefetch(&entries_[h & mask_]);
+    if (cap_) __builtin_prefetch(&entries_[h & mask_]);
   }
   // The slot in the first probe position of h when its fingerprint matches (a likely hit), else kNone.
   uint32_t peek(uint64_t h) const {
-    if (entries_.empty()) return kNone;
+    if (cap_ == 0) return kNone;
     const uint64_t e = entries_[h & mask_];
-    return e != kEmpty && static_cast<uint32_t>(e >> 32) == static_cast<uint32_t>(h >> 32) ? static_cast<uint32_t>(e)
-                                                                                           : kNone;
+    return e != kEmpty && static_cast<uint32_t>(e >> 32) == static_cast<uint32_t>(h >> 32) ? slot_of(e) : kNone;
   }
 
   size_t size() const { return size_; }
-  size_t memory_bytes() const { return entries_.capacity() * sizeof(uint64_t); }
-  void clear() {
-    entries_.clear();
-    entries_.shrink_to_fit();
-    size_ = 0;
-    mask_ = 0;
-  }
+  size_t memory_bytes() const { return cap_ * sizeof(uint64_t); }
 
  private:
-  static constexpr uint64_t kEmpty = ~0ULL;  // slot kNone never stored
+  // An entry is (fingerprint << 32) | (slot + 1): 0 is empty, so fresh zeroed memory is an empty
+  // table (no fill pass).
+  static constexpr uint64_t kEmpty = 0;
+  static uint32_t slot_of(uint64_t e) { return static_cast<uint32_t>(e) - 1; }
 
   template <class KeyOf>
   void grow(const KeyOf& key_of, size_t n) {
-    std::vector<uint64_t> old;
-    old.swap(entries_);
-    size_t cap = old.empty() ? 1024 : old.size() * 2;
+    size_t cap = cap_ == 0 ? 1024 : cap_ * 2;
     while (2 * n > cap) cap *= 2;
-    entries_.assign(cap, kEmpty);
-    mask_ = cap - 1;
-    for (uint64_t e : old) {
+    ZeroedBuffer buf(cap * sizeof(uint64_t));
+    uint64_t* fresh = static_cast<uint64_t*>(buf.data());
+    const size_t mask = cap - 1;
+    for (size_t j = 0; j < cap_; ++j) {
+      const uint64_t e = entries_[j];
       if (e == kEmpty) continue;
-      const uint64_t h = mix64(key_of(static_cast<uint32_t>(e)));
-      size_t i = h & mask_;
-      while (entries_[i] != kEmpty) i = (i + 1) & mask_;
-      entries_[i] = e;
+      size_t i = mix64(key_of(slot_of(e))) & mask;
+      while (fresh[i] != kEmpty) i = (i + 1) & mask;
+      fresh[i] = e;
     }
+    buf_ = std::move(buf);
+    entries_ = fresh;
+    cap_ = cap;
+    mask_ = mask;
   }
 
-  std::vector<uint64_t> entries_;
-  size_t size_ = 0, mask_ = 0;
+  ZeroedBuffer buf_;
+  uint64_t* entries_ = nullptr;
+  size_t cap_ = 0, size_ = 0, mask_ = 0;
 };
 
 }  // namespace wearmap::detail

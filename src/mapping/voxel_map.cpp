@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <optional>
+#include <type_traits>
 #include <unordered_map>
 
 #include "voxel_hash.hpp"
@@ -27,26 +28,26 @@ struct Acc {
   uint32_t count = 0;
   uint32_t sweep = 0;
 };
-static_assert(sizeof(Acc) == 40);
+static_assert(sizeof(Acc) == 40 && std::is_trivially_copyable_v<Acc>);
 
 }  // namespace
 
-// Records in chunks of 2^16 (2.6 MB): no copy of the whole map when it grows, no 2x capacity slack.
-constexpr uint32_t kChunkBits = 16;
-constexpr uint32_t kChunk = 1u << kChunkBits;
+// Records in 4 MB chunks (huge pages, zero-filled: a zero record is an empty voxel): no copy of the
+// whole map when it grows, at most one chunk of slack.
+constexpr uint32_t kChunk = (uint32_t{4} << 20) / sizeof(Acc);
 
 struct CentroidVoxelMap::Impl {
   KeyPacker packer;
   detail::SlotTable index;  // key -> slot (insertion order)
-  std::vector<std::unique_ptr<Acc[]>> chunks;
+  std::vector<detail::ZeroedBuffer> chunks;
   size_t count = 0;
   bool has_intensity = false;
   std::vector<uint64_t> keys, hashes;  // per point of the batch being added
 
-  Acc& acc(uint32_t slot) { return chunks[slot >> kChunkBits][slot & (kChunk - 1)]; }
-  const Acc& acc(uint32_t slot) const { return chunks[slot >> kChunkBits][slot & (kChunk - 1)]; }
+  Acc& acc(uint32_t slot) { return static_cast<Acc*>(chunks[slot / kChunk].data())[slot % kChunk]; }
+  const Acc& acc(uint32_t slot) const { return static_cast<const Acc*>(chunks[slot / kChunk].data())[slot % kChunk]; }
   Acc& append() {
-    if ((count & (kChunk - 1)) == 0) chunks.push_back(std::make_unique<Acc[]>(kChunk));
+    if (count % kChunk == 0) chunks.emplace_back(size_t{kChunk} * sizeof(Acc));
     return acc(static_cast<uint32_t>(count++));
   }
 };
@@ -116,7 +117,7 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
 size_t CentroidVoxelMap::size() const { return impl_->count; }
 
 size_t CentroidVoxelMap::memory_bytes() const {
-  return impl_->chunks.size() * kChunk * sizeof(Acc) + impl_->index.memory_bytes();
+  return impl_->chunks.size() * size_t{kChunk} * sizeof(Acc) + impl_->index.memory_bytes();
 }
 
 PointCloud CentroidVoxelMap::cloud() const {

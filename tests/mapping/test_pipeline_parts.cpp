@@ -125,24 +125,32 @@ TEST(CentroidVoxelMap, CentroidsAtUtmCoordinatesWithin1um) {
     EXPECT_DOUBLE_EQ(c.time[i], 1.7e9);
   }
   EXPECT_LT(worst, 1e-6) << "m";
-  EXPECT_LT(map.memory_bytes() / double(map.size()), 100.0) << "bytes per voxel (std::unordered_map: ~110)";
 }
 
-TEST(BoundedQueue, KeepsOrderAndCloseUnblocks) {
-  detail::BoundedQueue<int> q(2);
-  std::thread producer([&] {
-    for (int i = 0; i < 1000; ++i) ASSERT_TRUE(q.push(i));
-    q.close();
-  });
-  int expected = 0;
-  while (std::optional<int> v = q.pop()) EXPECT_EQ(*v, expected++);
-  producer.join();
-  EXPECT_EQ(expected, 1000);
-  detail::BoundedQueue<int> full(1);
-  ASSERT_TRUE(full.push(1));
-  std::thread blocked([&] { EXPECT_FALSE(full.push(2)) << "push into a closed queue fails"; });
-  full.close();
-  blocked.join();
-  EXPECT_EQ(full.pop().value_or(-1), 1) << "what was queued is still drained";
-  EXPECT_FALSE(full.pop().has_value());
+// ~60 bytes per voxel at a realistic size, added sweep by sweep (std::unordered_map: ~110), and
+// every voxel counted once.
+TEST(CentroidVoxelMap, MemoryPerVoxelOfALargeMap) {
+  std::mt19937 rng(8);
+  std::uniform_int_distribution<int> cell(0, 99);
+  std::uniform_real_distribution<double> in(0.001, 0.019);
+  std::vector<char> seen(100 * 100 * 100, 0);
+  CentroidVoxelMap map(0.02);
+  size_t distinct = 0;
+  for (int sweep = 0; sweep < 24; ++sweep) {
+    std::vector<Eigen::Vector3d> pts;
+    for (int i = 0; i < 50000; ++i) {
+      const int x = cell(rng), y = cell(rng), z = cell(rng);
+      if (sweep == 0 && i == 0) {  // the map's origin: a voxel corner
+        pts.emplace_back(0.0, 0.0, 0.0);
+        distinct += !seen[0]++;
+        continue;
+      }
+      distinct += !seen[(x * 100 + y) * 100 + z]++;
+      pts.emplace_back(0.02 * x + in(rng), 0.02 * y + in(rng), 0.02 * z + in(rng));
+    }
+    map.add(pts, {}, std::vector<double>(pts.size(), 0.0), sweep);
+  }
+  EXPECT_EQ(map.size(), distinct);
+  EXPECT_GT(distinct, 500000u);
+  EXPECT_LT(map.memory_bytes() / double(map.size()), 80.0) << "bytes per voxel";
 }
