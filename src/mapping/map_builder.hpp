@@ -14,8 +14,7 @@ namespace wearmap {
 
 class MapBuilder {
  public:
-  MapBuilder(double voxel_m, bool per_point_time)
-      : voxel_m_(voxel_m), map_(voxel_m), per_point_time_(per_point_time) {}
+  MapBuilder(double voxel_m, bool per_point_time) : map_(voxel_m), per_point_time_(per_point_time) {}
 
   // body: deskewed sweep in the body frame at t_ref; point times relative to t_sweep.
   void add_registered(const PointCloud& body, const Eigen::Isometry3d& T_world_body, double t_sweep,
@@ -32,18 +31,13 @@ class MapBuilder {
   size_t pending() const { return queue_.size(); }
   const CentroidVoxelMap& map() const { return map_; }
   // The map as a point cloud; the voxel map is emptied (its memory freed).
-  PointCloud take_cloud() {
-    PointCloud c = map_.cloud();
-    map_ = CentroidVoxelMap(voxel_m_);
-    return c;
-  }
+  PointCloud take_cloud() { return map_.take_cloud(); }
 
  private:
   struct Pending {
     PointCloud body;
     double t = 0.0, duration = 0.0;
   };
-  double voxel_m_;
   CentroidVoxelMap map_;
   bool per_point_time_;
   std::deque<Pending> queue_;

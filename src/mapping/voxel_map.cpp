@@ -120,23 +120,68 @@ size_t CentroidVoxelMap::memory_bytes() const {
   return impl_->chunks.size() * size_t{kChunk} * sizeof(Acc) + impl_->index.memory_bytes();
 }
 
-PointCloud CentroidVoxelMap::cloud() const {
-  const Impl& m = *impl_;
+namespace {
+void fill_points(const Acc* accs, size_t n, size_t first, const KeyPacker& packer, bool intensity, PointCloud& out) {
+  for (size_t j = 0; j < n; ++j) {
+    const Acc& a = accs[j];
+    const size_t i = first + j;
+    const double inv = 1.0 / a.count;
+    out.xyz[i] = packer.centre(a.key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * inv;
+    out.time[i] = a.time_sum * inv;
+    out.sweep[i] = a.sweep;
+    if (intensity) out.intensity[i] = static_cast<float>(a.intensity_sum * inv);
+  }
+}
+
+PointCloud sized_cloud(size_t n, bool intensity) {
   PointCloud out;
-  const size_t n = m.count;
   out.xyz.resize(n);
   out.time.resize(n);
   out.sweep.resize(n);
-  if (m.has_intensity) out.intensity.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    const Acc& a = m.acc(static_cast<uint32_t>(i));
-    const double inv = 1.0 / a.count;
-    out.xyz[i] = m.packer.centre(a.key) +
-                 Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * inv;
-    out.time[i] = a.time_sum * inv;
-    out.sweep[i] = a.sweep;
-    if (m.has_intensity) out.intensity[i] = static_cast<float>(a.intensity_sum * inv);
+  if (intensity) out.intensity.resize(n);
+  return out;
+}
+}  // namespace
+
+PointCloud CentroidVoxelMap::cloud() const {
+  const Impl& m = *impl_;
+  PointCloud out = sized_cloud(m.count, m.has_intensity);
+  for (size_t c = 0; c < m.chunks.size(); ++c) {
+    const size_t first = c * kChunk;
+    fill_points(static_cast<const Acc*>(m.chunks[c].data()), std::min<size_t>(kChunk, m.count - first), first,
+                m.packer, m.has_intensity, out);
   }
+  return out;
+}
+
+PointCloud CentroidVoxelMap::take_cloud() {
+  Impl& m = *impl_;
+  PointCloud out;
+  // Reserved, not resized: the cloud's pages are committed as it is filled, while the converted
+  // chunks are freed, so the map and the cloud are never both whole (the peak is about the larger).
+  out.xyz.reserve(m.count);
+  out.time.reserve(m.count);
+  out.sweep.reserve(m.count);
+  if (m.has_intensity) out.intensity.reserve(m.count);
+  m.index = detail::SlotTable();
+  m.keys = {};
+  m.hashes = {};
+  for (size_t c = 0; c < m.chunks.size(); ++c) {
+    const Acc* accs = static_cast<const Acc*>(m.chunks[c].data());
+    const size_t n = std::min<size_t>(kChunk, m.count - c * kChunk);
+    for (size_t j = 0; j < n; ++j) {
+      const Acc& a = accs[j];
+      const double inv = 1.0 / a.count;
+      out.xyz.push_back(m.packer.centre(a.key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * inv);
+      out.time.push_back(a.time_sum * inv);
+      out.sweep.push_back(a.sweep);
+      if (m.has_intensity) out.intensity.push_back(static_cast<float>(a.intensity_sum * inv));
+    }
+    m.chunks[c] = detail::ZeroedBuffer();
+  }
+  const double inv_voxel = m.packer.inv;
+  impl_ = std::make_unique<Impl>();
+  impl_->packer.inv = inv_voxel;
   return out;
 }
 

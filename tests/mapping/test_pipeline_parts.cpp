@@ -125,6 +125,9 @@ TEST(CentroidVoxelMap, CentroidsAtUtmCoordinatesWithin1um) {
     EXPECT_DOUBLE_EQ(c.time[i], 1.7e9);
   }
   EXPECT_LT(worst, 1e-6) << "m";
+  const PointCloud taken = map.take_cloud();  // what the pipeline uses: the same cloud, map emptied
+  EXPECT_TRUE(taken.xyz == c.xyz && taken.time == c.time && taken.sweep == c.sweep);
+  EXPECT_EQ(map.size(), 0u);
 }
 
 // ~60 bytes per voxel at a realistic size, added sweep by sweep (std::unordered_map: ~110), and

@@ -25,6 +25,9 @@ class CentroidVoxelMap {
   size_t size() const;
   size_t memory_bytes() const;
   PointCloud cloud() const;  // deterministic order (first insertion)
+  // The same cloud; the map is left empty, its memory freed while the cloud is filled (the peak
+  // is about the larger of the two, not their sum).
+  PointCloud take_cloud();
 
  private:
   struct Impl;
