@@ -1,8 +1,18 @@
 # Google Benchmark programs: bench/bench_*.cpp -> one executable each (not run by ctest).
+# bench_pcl_ndt (the PCL NDT comparison) only with -DWEARMAP_BENCH_PCL=ON: PCL is not a dependency.
 file(GLOB bsrcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+list(FILTER bsrcs EXCLUDE REGEX "/bench_pcl_ndt\\.cpp$")
+if(WEARMAP_BENCH_PCL)
+  list(APPEND bsrcs ${CMAKE_CURRENT_SOURCE_DIR}/bench_pcl_ndt.cpp)
+endif()
 foreach(src ${bsrcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE wearmap::wearmap benchmark::benchmark Threads::Threads)
   target_compile_definitions(${name} PRIVATE WEARMAP_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 endforeach()
+if(WEARMAP_BENCH_PCL)
+  target_include_directories(bench_pcl_ndt SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(bench_pcl_ndt PRIVATE ${PCL_LIBRARIES})
+  target_compile_definitions(bench_pcl_ndt PRIVATE ${PCL_DEFINITIONS})
+endif()
