@@ -15,6 +15,7 @@
 #include "wearmap/core/error.hpp"
 #include "wearmap/core/pose.hpp"
 #include "wearmap/io/cloud_io.hpp"
+#include "wearmap/mapping/health.hpp"
 #include "wearmap/preprocess/filters.hpp"
 #include "wearmap/registration/registration.hpp"
 
@@ -115,6 +116,11 @@ int run(const Options& o) {
   if (!r.converged)
     std::cerr << "wearmap: warning: " << o.source << ": registration did not converge in " << r.iterations
               << " iterations\n";
+  // Same judgement as `wearmap run`'s degenerate flag (mapping/health.hpp).
+  const double conditioning = translation_conditioning(r);
+  if (conditioning < kDegenerateConditioning)
+    std::cerr << "wearmap: warning: " << o.source << ": degenerate geometry: a direction of translation is barely "
+              << "constrained (translation conditioning " << conditioning << " < " << kDegenerateConditioning << ")\n";
   const Eigen::Matrix4d M = r.T_target_source.matrix();
   if (o.json) {
     nlohmann::json j;

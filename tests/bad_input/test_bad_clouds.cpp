@@ -96,7 +96,7 @@ TEST_F(BadClouds, RegisterDegenerateClouds) {
 
 // A sweep that is one plane: a finite patch still constrains the pose through its edges, so the
 // CLI may register it; the same cloud on itself must then give the identity (1 mm / 0.01 deg)
-// rather than drift along the plane. (Degeneracy is not flagged: see BENCHMARK.md, fuzzing, known gaps.)
+// rather than drift along the plane, and warn that the geometry is degenerate.
 TEST_F(BadClouds, RegisterSinglePlane) {
   std::vector<std::array<double, 3>> plane;
   for (double x = -5; x <= 5; x += 0.1)
@@ -104,10 +104,8 @@ TEST_F(BadClouds, RegisterSinglePlane) {
   const fs::path a = file("plane-a.pcd", ascii_pcd(plane));
   const CliResult r = cli({"register", a.string(), a.string(), "--json"});
   ASSERT_EQ(r.signal, 0);
-  if (r.exit_code != 0) {
-    expect_error(r, {"plane-a.pcd"});
-    return;
-  }
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  expect_warning(r, {"plane-a.pcd", "degenerate geometry"});
   const size_t at = r.out.find("\"T_target_source\":[[");
   ASSERT_NE(at, std::string::npos) << r.out;
   std::istringstream in(r.out.substr(at + 20));
