@@ -160,8 +160,9 @@ BENCHMARK(BM_PclNdtAlign)->ArgNames({"eps_exp", "max_iter"})->Args({0, 35})->Arg
 double cpu_ms() { return 1e3 * double(std::clock()) / CLOCKS_PER_SEC; }
 
 int sweep() {
-  std::printf("PCL NDT sweep (1 run each): eps max_iter min_points init iterations hasConverged "
-              "err_cm err_deg score_per_point cpu_ms\n");
+  std::printf("PCL NDT sweep (1 run each), %zu source / %zu target points\n", data().source.size(),
+              data().target.size());
+  std::printf("eps max_iter min_points init iterations hasConverged err_cm err_deg score_per_point cpu_ms\n");
   struct Row { int max_iter, eps_exp, min_points; bool from_ref; };
   std::vector<Row> rows;
   for (int max_iter : {35, 100, 300})
