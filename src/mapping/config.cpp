@@ -147,6 +147,7 @@ void validate(const RunConfig& c) {
   positive("icp_map_voxel_m", c.icp_map_voxel_m);
   positive("icp_max_correspondence_m", c.icp_max_correspondence_m);
   positive("eval_max_correspondence_m", c.eval_max_correspondence_m);
+  positive("eval_radius_m", c.eval_radius_m);  // the cap of a nearest-neighbour distance
   if (c.min_range_m < 0 || c.max_range_m <= c.min_range_m) throw usage_error("max_range_m", "must exceed min_range_m >= 0");
   if (c.local_map_radius_m < 0) throw usage_error("local_map_radius_m", "must be >= 0");
   if (c.ndt_neighbors != 1 && c.ndt_neighbors != 7 && c.ndt_neighbors != 27)

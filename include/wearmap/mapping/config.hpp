@@ -39,7 +39,8 @@ struct RunConfig {
   // Evaluation (the paper's Table 4 measures; excluded from the registration timing).
   bool evaluate = true;
   double eval_voxel_m = 0.05;          // voxel map of raw registered points used as the fixed cloud
-  double eval_radius_m = 40.0;         // fixed-cloud points within this of the wearer
+  double eval_radius_m = 40.0;         // cap of a point's NN distance (exact below it; the fixed cloud is
+                                       // the whole map, searched in a hashed grid, not a cut-out near the wearer)
   double eval_max_correspondence_m = 0.1;  // inlier RMSE and fitness
   // Health (issue 7).
   double health_min_fitness = 0.5;     // fraction of points with a Gaussian / neighbour
@@ -49,7 +50,8 @@ struct RunConfig {
   double health_min_eigenvalue = 0.0;  // of the Hessian per point; 0 = not checked
   // Run control.
   int max_sweeps = 0;                  // 0 = all
-  int num_threads = 2;
+  int num_threads = 2;                 // >= 2: reading, evaluation and map merging run on their own threads
+                                       // beside the registration (same results as 1); 1: all serial
 };
 
 // Reads a YAML config over `base`. Throws wearmap::Error naming the file, line and key.
