@@ -41,6 +41,8 @@ struct RunStats {
   size_t sweeps = 0, registered = 0, skipped = 0, flagged = 0, recovered = 0, fallback = 0;
   size_t secondary_sweeps = 0, secondary_skipped = 0;
   double recording_s = 0.0;      // time span of the walk
+  // Stage times are sums of the per-sweep times; with num_threads >= 2 the stages overlap (reading,
+  // evaluation and map merging run beside the registration), so they add up to more than wall_s.
   double wall_s = 0.0, registration_s = 0.0, eval_s = 0.0, read_s = 0.0, map_s = 0.0;
   double realtime_factor = 0.0;  // recording_s / wall_s
   double peak_rss_mb = 0.0;
