@@ -34,7 +34,11 @@ WEARMAP_INLINE double exp_neg(double a) {
 }
 
 // Four lanes at once (GCC/Clang vector extensions: AVX2 in an x86-64-v3 clone, two SSE2 halves
-// otherwise). Same reduction and polynomial; 2^n from the bits of the rounding sum.
+// otherwise). Same reduction and polynomial; 2^n from the bits of the rounding sum. Always inlined,
+// so the -Wpsabi note about passing 32-byte vectors without AVX does not apply.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
 typedef double v4d __attribute__((vector_size(32)));
 typedef long long v4i __attribute__((vector_size(32)));
 
