@@ -31,7 +31,7 @@ map_formats: las,ply
 # Evaluation (excluded from the registration timing)
 evaluate: true
 eval_voxel_m: 0.05
-eval_radius_m: 40.0
+eval_radius_m: 40.0                 # cap of a nearest-neighbour distance (m), exact below it
 eval_max_correspondence_m: 0.1
 # Health
 health_min_fitness: 0.5
