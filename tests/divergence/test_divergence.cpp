@@ -81,12 +81,11 @@ TEST(Divergence, NormalWalkRaisesNoFalseFlags) {
   expect_map_correct(r, floor_site(), 0.03, 0.02, "", 4);
 }
 
-// (a) Sweep 50 replaced by 20000 random points in a 40 x 40 x 6 m box: flagged, left out of the map
-// (fallback). Tolerances: ATE < 5 cm, R1's references within 1 cm, nothing outside the building.
-TEST(Divergence, GarbageSweepFallsBackAndLeavesTheMapIntact) {
-  const fs::path walk = with_sweep(base_walk(), "garbage", 50, garbage_sweep(20000, 7));
+// The walk with an injected sweep 50: that sweep (only) falls back, frames.csv says so, and R1's
+// references stay within tolerance.
+static void expect_sweep_50_falls_back(const fs::path& walk, const char* label) {
   const RunResult r = run(walk);
-  print_health("garbage", r);
+  print_health(label, r);
   ASSERT_GT(r.frames.size(), 50u);
   const auto& f = r.frames[50];
   EXPECT_TRUE(has_flag(f, "fallback")) << f.flags;
@@ -95,19 +94,17 @@ TEST(Divergence, GarbageSweepFallsBackAndLeavesTheMapIntact) {
   expect_r1_correct(r);
 }
 
+// (a) Sweep 50 replaced by 20000 random points in a 40 x 40 x 6 m box: flagged, left out of the map
+// (fallback). Tolerances: ATE < 5 cm, R1's references within 1 cm, nothing outside the building.
+TEST(Divergence, GarbageSweepFallsBackAndLeavesTheMapIntact) {
+  expect_sweep_50_falls_back(with_sweep(base_walk(), "garbage", 50, garbage_sweep(20000, 7)), "garbage");
+}
+
 // (b) Sweep 50 replaced by the same-time sweep of the other built-in site (lab-corridor): flagged,
 // left out of the map. Tolerances as (a).
 TEST(Divergence, SweepOfAnotherBuildingFallsBack) {
   const fs::path other = simulate("other", wearmap::sim::builtin_site("lab-corridor"), 5.2);
-  const fs::path walk = with_sweep(base_walk(), "other_building", 50, read_sweep(other, 50));
-  const RunResult r = run(walk);
-  print_health("other building", r);
-  ASSERT_GT(r.frames.size(), 50u);
-  const auto& f = r.frames[50];
-  EXPECT_TRUE(has_flag(f, "fallback")) << f.flags;
-  EXPECT_NE(csv_row(r, 50).find("fallback"), std::string::npos) << csv_row(r, 50);
-  EXPECT_EQ(r.stats.fallback, 1u) << flag_summary(r);
-  expect_r1_correct(r);
+  expect_sweep_50_falls_back(with_sweep(base_walk(), "other_building", 50, read_sweep(other, 50)), "other building");
 }
 
 // A sweep whose points all lie on one plane (the floor, 1.8 m below the LiDAR) is flagged
