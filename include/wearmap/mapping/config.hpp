@@ -47,7 +47,9 @@ struct RunConfig {
   double health_jump_m = 0.3;          // vs the motion-model (+IMU) guess
   double health_jump_deg = 5.0;
   double health_imu_disagree_deg = 3.0;  // sweep-to-sweep rotation vs the IMU's
-  double health_min_eigenvalue = 0.0;  // of the Hessian per point; 0 = not checked
+  // Extra absolute check of the Hessian per point (0 = off); the degenerate flag is always on
+  // through the translation conditioning (health.hpp).
+  double health_min_eigenvalue = 0.0;
   // Run control.
   int max_sweeps = 0;                  // 0 = all
   int num_threads = 2;                 // >= 2: reading, evaluation and map merging run on their own threads
