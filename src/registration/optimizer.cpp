@@ -14,10 +14,9 @@ namespace wearmap {
 
 Eigen::Isometry3d apply_step(const Eigen::Isometry3d& T, const Vector6d& xi) {
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  // Re-orthonormalized through the quaternion: products of many rotations drift off SO(3).
-  out.linear() = Eigen::Quaterniond(so3_exp(xi.head<3>()) * T.linear()).normalized().toRotationMatrix();
+  out.linear() = so3_exp(xi.head<3>()) * T.linear();
   out.translation() = T.translation() + xi.tail<3>();
-  return out;
+  return orthonormalized(out.matrix());  // products of many rotations drift off SO(3)
 }
 
 namespace {
