@@ -1,9 +1,9 @@
 // Voxel-grid downsampling: one centroid per occupied voxel.
 //
-// Parallel and deterministic: (1) integer voxel coordinates are packed into a 64-bit key in
-// parallel, (2) the (key, point index) pairs are sorted in parallel, so each voxel becomes one run
-// ordered by point index, (3) every run is reduced independently in index order. The output order
-// (by key) and every sum are therefore independent of num_threads.
+// Deterministic: (1) integer voxel coordinates are packed into a 64-bit key, (2) the (key, point
+// index) pairs are radix-sorted (stable), so each voxel becomes one run ordered by point index,
+// (3) every run is reduced independently in index order (in parallel for large clouds). The output
+// order (by key) and every sum are therefore independent of num_threads.
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 #include "wearmap/core/error.hpp"
 #include "wearmap/preprocess/filters.hpp"
@@ -43,10 +44,36 @@ Voxel voxel_of(const Eigen::Vector3d& p, double inv_voxel) {
   return v;
 }
 
+// Stable LSD radix sort of the entries by key, 11-bit digits: equal keys keep their (index)
+// order, so the result is the (key, index) order a comparison sort would give. Digits above
+// key_bits are all zero and skipped; so is a digit that every key shares.
+void radix_sort(std::vector<Entry>& a, int key_bits) {
+  constexpr int kDigit = 11;
+  constexpr size_t kBuckets = size_t{1} << kDigit;
+  const int passes = (key_bits + kDigit - 1) / kDigit;
+  if (passes == 0 || a.size() < 2) return;
+  std::vector<uint32_t> count(size_t(passes) * kBuckets, 0);
+  for (const Entry& e : a)
+    for (int p = 0; p < passes; ++p) ++count[size_t(p) * kBuckets + ((e.key >> (p * kDigit)) & (kBuckets - 1))];
+  std::vector<Entry> tmp(a.size());
+  for (int p = 0; p < passes; ++p) {
+    uint32_t* c = count.data() + size_t(p) * kBuckets;
+    if (c[(a[0].key >> (p * kDigit)) & (kBuckets - 1)] == a.size()) continue;  // one bucket: no-op
+    uint32_t sum = 0;
+    for (size_t b = 0; b < kBuckets; ++b) sum += std::exchange(c[b], sum);  // exclusive prefix sums
+    for (const Entry& e : a) tmp[c[(e.key >> (p * kDigit)) & (kBuckets - 1)]++] = e;
+    a.swap(tmp);
+  }
+}
+
+int bit_width(int64_t range) { return range <= 0 ? 0 : 64 - __builtin_clzll(static_cast<uint64_t>(range)); }
+
 // Entries sorted by (voxel, index) for the finite points.
 std::vector<Entry> sorted_entries(const PointCloud& cloud, double voxel_m, int num_threads) {
   const double inv = 1.0 / voxel_m;
+  std::vector<Voxel> vox;  // voxel of each finite point, in index order
   std::vector<size_t> finite;
+  vox.reserve(cloud.size());
   finite.reserve(cloud.size());
   Voxel lo{INT64_MAX, INT64_MAX, INT64_MAX}, hi{INT64_MIN, INT64_MIN, INT64_MIN};
   for (size_t i = 0; i < cloud.size(); ++i) {
@@ -58,37 +85,36 @@ std::vector<Entry> sorted_entries(const PointCloud& cloud, double voxel_m, int n
                                                 std::to_string(voxel_m) + " m");
     finite.push_back(i);
     const Voxel v = voxel_of(p, inv);
+    vox.push_back(v);
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
   }
   std::vector<Entry> entries(finite.size());
   if (finite.empty()) return entries;
   bool fits = true;
   for (int a = 0; a < 3; ++a) fits = fits && hi[a] - lo[a] < kAxisRange;
-
-  run_in_arena(num_threads, [&] {
-    if (fits) {
-      tbb::parallel_for(size_t{0}, finite.size(), [&](size_t j) {
-        const Voxel v = voxel_of(cloud.xyz[finite[j]], inv);
-        const uint64_t key = (uint64_t(v[0] - lo[0]) << (2 * kAxisBits)) |
-                             (uint64_t(v[1] - lo[1]) << kAxisBits) | uint64_t(v[2] - lo[2]);
-        entries[j] = {key, finite[j]};
-      });
-      tbb::parallel_sort(entries.begin(), entries.end());
-      return;
+  if (fits) {
+    // Packed with just the bits each axis needs (x, then y, then z: the lexicographic order of
+    // the voxel triples), then radix-sorted: O(n), no comparisons (a comparison sort of the
+    // 16-byte entries was ~10% of a whole `wearmap run`).
+    const int bz = bit_width(hi[2] - lo[2]), by = bit_width(hi[1] - lo[1]), bx = bit_width(hi[0] - lo[0]);
+    for (size_t j = 0; j < finite.size(); ++j) {
+      const Voxel& v = vox[j];
+      const uint64_t key = (uint64_t(v[0] - lo[0]) << (by + bz)) | (uint64_t(v[1] - lo[1]) << bz) | uint64_t(v[2] - lo[2]);
+      entries[j] = {key, finite[j]};
     }
-    // Fallback for extents beyond 2^21 voxels per axis: sort by the full voxel coordinates, which
-    // gives the same (lexicographic) order as the packed keys would.
-    std::vector<std::pair<Voxel, size_t>> full(finite.size());
-    tbb::parallel_for(size_t{0}, finite.size(), [&](size_t j) {
-      full[j] = {voxel_of(cloud.xyz[finite[j]], inv), finite[j]};
-    });
-    tbb::parallel_sort(full.begin(), full.end());
-    uint64_t rank = 0;
-    for (size_t j = 0; j < full.size(); ++j) {
-      if (j > 0 && full[j].first != full[j - 1].first) ++rank;
-      entries[j] = {rank, full[j].second};
-    }
-  });
+    radix_sort(entries, bx + by + bz);
+    return entries;
+  }
+  // Fallback for extents beyond 2^21 voxels per axis: sort by the full voxel coordinates, which
+  // gives the same (lexicographic) order as the packed keys would.
+  std::vector<std::pair<Voxel, size_t>> full(finite.size());
+  for (size_t j = 0; j < finite.size(); ++j) full[j] = {vox[j], finite[j]};
+  run_in_arena(num_threads, [&] { tbb::parallel_sort(full.begin(), full.end()); });
+  uint64_t rank = 0;
+  for (size_t j = 0; j < full.size(); ++j) {
+    if (j > 0 && full[j].first != full[j - 1].first) ++rank;
+    entries[j] = {rank, full[j].second};
+  }
   return entries;
 }
 
@@ -114,31 +140,37 @@ PointCloud voxel_downsample(const PointCloud& cloud, double voxel_m, int num_thr
   if (cloud.has_sweep()) out.sweep.resize(m);
   for (const auto& e : cloud.extra) out.extra.push_back({e.name, std::vector<double>(m)});
 
-  run_in_arena(num_threads, [&] {
-    tbb::parallel_for(size_t{0}, m, [&](size_t r) {
-      const size_t b = run_begin[r], e = run_begin[r + 1];
-      const double n = static_cast<double>(e - b);
-      const size_t first = entries[b].index;  // lowest point index of the voxel
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      double si = 0.0, st = 0.0;
-      for (size_t j = b; j < e; ++j) {
-        const size_t i = entries[j].index;
-        sum += cloud.xyz[i];
-        if (cloud.has_intensity()) si += cloud.intensity[i];
-        if (cloud.has_time()) st += cloud.time[i];
-      }
-      out.xyz[r] = sum / n;
-      if (cloud.has_intensity()) out.intensity[r] = static_cast<float>(si / n);
-      if (cloud.has_time()) out.time[r] = st / n;
-      if (cloud.has_ring()) out.ring[r] = cloud.ring[first];
-      if (cloud.has_sweep()) out.sweep[r] = cloud.sweep[first];
-      for (size_t f = 0; f < cloud.extra.size(); ++f) {
-        double s = 0.0;
-        for (size_t j = b; j < e; ++j) s += cloud.extra[f].values[entries[j].index];
-        out.extra[f].values[r] = s / n;
-      }
-    });
-  });
+  const auto reduce = [&](size_t r) {
+    const size_t b = run_begin[r], e = run_begin[r + 1];
+    const double n = static_cast<double>(e - b);
+    const size_t first = entries[b].index;  // lowest point index of the voxel
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double si = 0.0, st = 0.0;
+    for (size_t j = b; j < e; ++j) {
+      const size_t i = entries[j].index;
+      sum += cloud.xyz[i];
+      if (cloud.has_intensity()) si += cloud.intensity[i];
+      if (cloud.has_time()) st += cloud.time[i];
+    }
+    out.xyz[r] = sum / n;
+    if (cloud.has_intensity()) out.intensity[r] = static_cast<float>(si / n);
+    if (cloud.has_time()) out.time[r] = st / n;
+    if (cloud.has_ring()) out.ring[r] = cloud.ring[first];
+    if (cloud.has_sweep()) out.sweep[r] = cloud.sweep[first];
+    for (size_t f = 0; f < cloud.extra.size(); ++f) {
+      double s = 0.0;
+      for (size_t j = b; j < e; ++j) s += cloud.extra[f].values[entries[j].index];
+      out.extra[f].values[r] = s / n;
+    }
+  };
+  // A sweep (tens of thousands of points) is reduced in well under a millisecond: starting a
+  // thread arena would cost more than it saves.
+  constexpr size_t kParallelMin = 200000;
+  if (num_threads == 1 || entries.size() < kParallelMin) {
+    for (size_t r = 0; r < m; ++r) reduce(r);
+  } else {
+    run_in_arena(num_threads, [&] { tbb::parallel_for(size_t{0}, m, reduce); });
+  }
   return out;
 }
 

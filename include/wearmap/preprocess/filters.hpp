@@ -6,7 +6,8 @@
 
 namespace wearmap {
 
-// Centroid per cubic voxel of edge voxel_m (hash-based, parallel over num_threads). Attributes:
+// Centroid per cubic voxel of edge voxel_m (radix sort of voxel keys; large clouds are reduced in
+// parallel over num_threads). Attributes:
 // intensity and time averaged, ring and sweep of the first point of the voxel, extras averaged.
 // The output order is deterministic (sorted by voxel x, then y, then z; independent of num_threads).
 // Non-finite points are ignored. voxel_m <= 0 -> usage_error. num_threads <= 0 = all cores.
