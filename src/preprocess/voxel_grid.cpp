@@ -47,7 +47,7 @@ Voxel voxel_of(const Eigen::Vector3d& p, double inv_voxel) {
 // Stable LSD radix sort of the entries by key, 11-bit digits: equal keys keep their (index)
 // order, so the result is the (key, index) order a comparison sort would give. Digits above
 // key_bits are all zero and skipped; so is a digit that every key shares.
-void radix_sort(std::vector<Entry>& a, int key_bits) {
+void radix_sort(std::vector<Entry>& a, std::vector<Entry>& tmp, int key_bits) {
   constexpr int kDigit = 11;
   constexpr size_t kBuckets = size_t{1} << kDigit;
   const int passes = (key_bits + kDigit - 1) / kDigit;
@@ -55,7 +55,7 @@ void radix_sort(std::vector<Entry>& a, int key_bits) {
   std::vector<uint32_t> count(size_t(passes) * kBuckets, 0);
   for (const Entry& e : a)
     for (int p = 0; p < passes; ++p) ++count[size_t(p) * kBuckets + ((e.key >> (p * kDigit)) & (kBuckets - 1))];
-  std::vector<Entry> tmp(a.size());
+  tmp.resize(a.size());
   for (int p = 0; p < passes; ++p) {
     uint32_t* c = count.data() + size_t(p) * kBuckets;
     if (c[(a[0].key >> (p * kDigit)) & (kBuckets - 1)] == a.size()) continue;  // one bucket: no-op
@@ -68,11 +68,27 @@ void radix_sort(std::vector<Entry>& a, int key_bits) {
 
 int bit_width(int64_t range) { return range <= 0 ? 0 : 64 - __builtin_clzll(static_cast<uint64_t>(range)); }
 
-// Entries sorted by (voxel, index) for the finite points.
-std::vector<Entry> sorted_entries(const PointCloud& cloud, double voxel_m, int num_threads) {
-  const double inv = 1.0 / voxel_m;
-  std::vector<Voxel> vox;  // voxel of each finite point, in index order
+// Per-thread working memory, reused call after call: the pipeline downsamples several sweeps a
+// second, and fresh buffers of this size come from (and go back to) the kernel each time, so
+// every call paid its first-touch page faults again (more than the sort itself).
+struct Scratch {
+  std::vector<Voxel> vox;     // voxel of each finite point, in index order
   std::vector<size_t> finite;
+  std::vector<Entry> entries, tmp;
+  std::vector<size_t> run_begin;
+  void clear() {
+    vox.clear(), finite.clear(), entries.clear(), tmp.clear(), run_begin.clear();
+  }
+  void release_if_large() {  // a one-off huge cloud does not pin its memory for the thread's life
+    if (vox.capacity() > (size_t{1} << 21)) *this = Scratch{};
+  }
+};
+
+// s.entries sorted by (voxel, index) for the finite points.
+void sorted_entries(const PointCloud& cloud, double voxel_m, int num_threads, Scratch& s) {
+  const double inv = 1.0 / voxel_m;
+  std::vector<Voxel>& vox = s.vox;
+  std::vector<size_t>& finite = s.finite;
   vox.reserve(cloud.size());
   finite.reserve(cloud.size());
   Voxel lo{INT64_MAX, INT64_MAX, INT64_MAX}, hi{INT64_MIN, INT64_MIN, INT64_MIN};
@@ -88,8 +104,9 @@ std::vector<Entry> sorted_entries(const PointCloud& cloud, double voxel_m, int n
     vox.push_back(v);
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
   }
-  std::vector<Entry> entries(finite.size());
-  if (finite.empty()) return entries;
+  std::vector<Entry>& entries = s.entries;
+  entries.resize(finite.size());
+  if (finite.empty()) return;
   bool fits = true;
   for (int a = 0; a < 3; ++a) fits = fits && hi[a] - lo[a] < kAxisRange;
   if (fits) {
@@ -102,8 +119,8 @@ std::vector<Entry> sorted_entries(const PointCloud& cloud, double voxel_m, int n
       const uint64_t key = (uint64_t(v[0] - lo[0]) << (by + bz)) | (uint64_t(v[1] - lo[1]) << bz) | uint64_t(v[2] - lo[2]);
       entries[j] = {key, finite[j]};
     }
-    radix_sort(entries, bx + by + bz);
-    return entries;
+    radix_sort(entries, s.tmp, bx + by + bz);
+    return;
   }
   // Fallback for extents beyond 2^21 voxels per axis: sort by the full voxel coordinates, which
   // gives the same (lexicographic) order as the packed keys would.
@@ -115,7 +132,6 @@ std::vector<Entry> sorted_entries(const PointCloud& cloud, double voxel_m, int n
     if (j > 0 && full[j].first != full[j - 1].first) ++rank;
     entries[j] = {rank, full[j].second};
   }
-  return entries;
 }
 
 }  // namespace
@@ -124,9 +140,11 @@ PointCloud voxel_downsample(const PointCloud& cloud, double voxel_m, int num_thr
   if (!(voxel_m > 0.0) || !std::isfinite(voxel_m))
     throw usage_error("voxel_downsample", "voxel size must be > 0 m, got " + std::to_string(voxel_m));
   cloud.check_consistent();
-  const std::vector<Entry> entries = sorted_entries(cloud, voxel_m, num_threads);
-
-  std::vector<size_t> run_begin;  // start of each voxel's run in entries, plus the end
+  thread_local Scratch scratch;
+  scratch.clear();
+  sorted_entries(cloud, voxel_m, num_threads, scratch);
+  const std::vector<Entry>& entries = scratch.entries;
+  std::vector<size_t>& run_begin = scratch.run_begin;  // start of each voxel's run in entries, plus the end
   for (size_t j = 0; j < entries.size(); ++j)
     if (j == 0 || entries[j].key != entries[j - 1].key) run_begin.push_back(j);
   const size_t m = run_begin.size();
@@ -171,6 +189,7 @@ PointCloud voxel_downsample(const PointCloud& cloud, double voxel_m, int num_thr
   } else {
     run_in_arena(num_threads, [&] { tbb::parallel_for(size_t{0}, m, reduce); });
   }
+  scratch.release_if_large();
   return out;
 }
 
