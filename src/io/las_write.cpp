@@ -5,6 +5,10 @@
 // to uint16), intensity = round(intensity) clamped to 0..65535 (not rescaled: VLP-16 0..255 stays
 // 0..255), every point is return 1 of 1, classification 0 (never classified), RGB from extras
 // red / green / blue when present, else 0.
+// Streamed: the records are encoded into a buffer of kChunkPoints and written chunk by chunk, the
+// header (its bounds are those of the stored values) is written last over the placeholder, so a
+// map of millions of points needs no whole-file copy in memory.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -14,6 +18,7 @@
 #include "format_columns.hpp"
 #include "format_las.hpp"
 #include "format_readers.hpp"
+#include "wearmap/core/atomic_file.hpp"
 #include "wearmap/core/error.hpp"
 
 namespace wearmap::io {
@@ -26,6 +31,7 @@ template <typename T>
 void put_rec(uint8_t* p, size_t at, T v) {
   std::memcpy(p + at, &v, sizeof(T));
 }
+constexpr size_t kChunkPoints = size_t{1} << 15;
 uint16_t u16_clamped(double v) {
   if (!(v > 0)) return 0;
   return v >= 65535.0 ? 65535 : static_cast<uint16_t>(std::lround(v));
@@ -55,32 +61,41 @@ void write_las(const std::string& path, const PointCloud& cloud, const WriteOpti
     if (!offset.allFinite()) throw Error(path, "cloud has non-finite coordinates");
   }
 
-  std::string out(header + n * rec, '\0');
   const las::Layout L = las::layout(format);
   const ExtraField* rgb[3] = {cloud.find_extra("red"), cloud.find_extra("green"), cloud.find_extra("blue")};
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  uint8_t* recs = reinterpret_cast<uint8_t*>(out.data()) + header;
-  for (size_t i = 0; i < n; ++i) {
-    uint8_t* r = recs + i * rec;
-    for (int k = 0; k < 3; ++k) {
-      const double q = std::round((cloud.xyz[i][k] - offset[k]) / scale);
-      if (!(q >= std::numeric_limits<int32_t>::min() && q <= std::numeric_limits<int32_t>::max()))
-        throw Error(path, "point " + std::to_string(i) + ": coordinate " + std::to_string(cloud.xyz[i][k]) +
-                              " does not fit a LAS int32 with scale " + std::to_string(scale) + " and offset " +
-                              std::to_string(offset[k]) + " (use a larger scale or another offset)");
-      put_rec(r, 4 * k, static_cast<int32_t>(q));
-      const double stored = q * scale + offset[k];  // the header bounds describe the stored values
-      lo[k] = std::min(lo[k], stored);
-      hi[k] = std::max(hi[k], stored);
+  AtomicFile file(path);
+  std::ostream& os = file.stream();
+  std::string out(header, '\0');
+  os.write(out.data(), static_cast<std::streamsize>(header));  // placeholder, rewritten at the end
+  std::vector<uint8_t> chunk(std::min(n, kChunkPoints) * rec);
+  for (size_t c0 = 0; c0 < n; c0 += kChunkPoints) {
+    const size_t c1 = std::min(n, c0 + kChunkPoints);
+    std::fill(chunk.begin(), chunk.end(), uint8_t{0});  // unused fields (classification, ...) are 0
+    for (size_t i = c0; i < c1; ++i) {
+      uint8_t* r = chunk.data() + (i - c0) * rec;
+      for (int k = 0; k < 3; ++k) {
+        const double q = std::round((cloud.xyz[i][k] - offset[k]) / scale);
+        if (!(q >= std::numeric_limits<int32_t>::min() && q <= std::numeric_limits<int32_t>::max()))
+          throw Error(path, "point " + std::to_string(i) + ": coordinate " + std::to_string(cloud.xyz[i][k]) +
+                                " does not fit a LAS int32 with scale " + std::to_string(scale) + " and offset " +
+                                std::to_string(offset[k]) + " (use a larger scale or another offset)");
+        put_rec(r, 4 * k, static_cast<int32_t>(q));
+        const double stored = q * scale + offset[k];  // the header bounds describe the stored values
+        lo[k] = std::min(lo[k], stored);
+        hi[k] = std::max(hi[k], stored);
+      }
+      put_rec(r, L.intensity, cloud.has_intensity() ? u16_clamped(cloud.intensity[i]) : uint16_t{0});
+      if (v14) put_rec(r, 14, uint8_t{0x11});  // return 1 of 1 (4 bits each)
+      else put_rec(r, 14, uint8_t{0x09});      // return 1 of 1 (3 bits each)
+      const uint16_t source = cloud.has_sweep() ? static_cast<uint16_t>(std::min<uint32_t>(cloud.sweep[i], 65535)) : 0;
+      put_rec(r, L.point_source, source);
+      put_rec(r, static_cast<size_t>(L.gps_time), cloud.has_time() ? cloud.time[i] : 0.0);
+      if (L.rgb >= 0)
+        for (int c = 0; c < 3; ++c)
+          put_rec(r, static_cast<size_t>(L.rgb + 2 * c), rgb[c] ? u16_clamped(rgb[c]->values[i]) : uint16_t{0});
     }
-    put_rec(r, L.intensity, cloud.has_intensity() ? u16_clamped(cloud.intensity[i]) : uint16_t{0});
-    if (v14) put_rec(r, 14, uint8_t{0x11});  // return 1 of 1 (4 bits each)
-    else put_rec(r, 14, uint8_t{0x09});      // return 1 of 1 (3 bits each)
-    const uint16_t source = cloud.has_sweep() ? static_cast<uint16_t>(std::min<uint32_t>(cloud.sweep[i], 65535)) : 0;
-    put_rec(r, L.point_source, source);
-    put_rec(r, static_cast<size_t>(L.gps_time), cloud.has_time() ? cloud.time[i] : 0.0);
-    if (L.rgb >= 0)
-      for (int c = 0; c < 3; ++c) put_rec(r, static_cast<size_t>(L.rgb + 2 * c), rgb[c] ? u16_clamped(rgb[c]->values[i]) : uint16_t{0});
+    os.write(reinterpret_cast<const char*>(chunk.data()), static_cast<std::streamsize>((c1 - c0) * rec));
   }
   if (n == 0) lo = hi = Eigen::Vector3d::Zero();
 
@@ -113,7 +128,9 @@ void write_las(const std::string& path, const PointCloud& cloud, const WriteOpti
     put<uint64_t>(out, las::kCount14, n);
     put<uint64_t>(out, las::kByReturn14, n);
   }
-  commit_bytes(path, out);
+  os.seekp(0);
+  os.write(out.data(), static_cast<std::streamsize>(header));
+  file.commit();
 }
 
 }  // namespace wearmap::io

@@ -1,7 +1,12 @@
 // PLY writer: the standard header CloudCompare / MeshLab / Open3D read ('element vertex N',
 // 'property float x' or double), body binary_little_endian (default) or ascii.
+// Streamed: the body is encoded kChunkPoints at a time and written as it goes (no whole-file copy
+// of a multi-million-point map in memory).
+#include <algorithm>
+
 #include "format_columns.hpp"
 #include "format_readers.hpp"
+#include "wearmap/core/atomic_file.hpp"
 #include "wearmap/core/error.hpp"
 
 namespace wearmap::io {
@@ -9,6 +14,27 @@ namespace {
 const char* ply_name(NumType t) {
   static const char* names[] = {"char", "uchar", "short", "ushort", "int", "uint", "int", "uint", "float", "double"};
   return names[static_cast<int>(t)];
+}
+
+constexpr size_t kChunkPoints = size_t{1} << 15;
+
+// Points [b, e) of c as a cloud of their own (the column encoders take a whole cloud); dst's
+// buffers are reused from chunk to chunk.
+void slice(const PointCloud& c, size_t b, size_t e, PointCloud& dst) {
+  auto part = [b, e](const auto& src, auto& out) {
+    if (src.empty()) out.clear();
+    else out.assign(src.begin() + static_cast<std::ptrdiff_t>(b), src.begin() + static_cast<std::ptrdiff_t>(e));
+  };
+  part(c.xyz, dst.xyz);
+  part(c.intensity, dst.intensity);
+  part(c.ring, dst.ring);
+  part(c.time, dst.time);
+  part(c.sweep, dst.sweep);
+  dst.extra.resize(c.extra.size());
+  for (size_t k = 0; k < c.extra.size(); ++k) {
+    dst.extra[k].name = c.extra[k].name;
+    part(c.extra[k].values, dst.extra[k].values);
+  }
 }
 }  // namespace
 
@@ -31,21 +57,33 @@ void write_ply(const std::string& path, const PointCloud& cloud, const WriteOpti
     rec += size_of(c.type);
   }
   out += "end_header\n";
+  AtomicFile file(path);
+  std::ostream& os = file.stream();
+  const auto flush = [&os](const std::string& bytes) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); };
+  flush(out);
+  out.clear();
   if (enc == "ascii") {
     for (size_t i = 0; i < n; ++i) {
+      if (i % kChunkPoints == 0) flush(out), out.clear();
       for (size_t k = 0; k < cols.size(); ++k) {
         if (k) out += ' ';
         append_number(out, column_value(cloud, cols[k], i), cols[k].type);
       }
       out += '\n';
     }
+    if (n > 0) flush(out);
   } else {
-    const size_t head = out.size();
-    out.resize(head + n * rec);
-    uint8_t* base = reinterpret_cast<uint8_t*>(out.data()) + head;
-    for (size_t k = 0; k < cols.size(); ++k) encode_column(cloud, cols[k], base + offsets[k], rec);
+    PointCloud part;
+    std::vector<uint8_t> body;
+    for (size_t b = 0; b < n; b += kChunkPoints) {
+      const size_t e = std::min(n, b + kChunkPoints);
+      slice(cloud, b, e, part);
+      body.resize((e - b) * rec);
+      for (size_t k = 0; k < cols.size(); ++k) encode_column(part, cols[k], body.data() + offsets[k], rec);
+      os.write(reinterpret_cast<const char*>(body.data()), static_cast<std::streamsize>(body.size()));
+    }
   }
-  commit_bytes(path, out);
+  file.commit();
 }
 
 }  // namespace wearmap::io
