@@ -1,4 +1,5 @@
 // report.html of one run: settings, summary, per-sweep RMSE graph, map views, accuracy, health.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <future>
@@ -61,13 +62,13 @@ void write_run_report(const RunResult& r, const fs::path& out) {
     const double z_cut = z_traj + kFloorPlanCutAboveTrajectoryM;
     // The two views are independent: the top view renders on its own thread when num_threads >= 2.
     std::future<void> top_view = std::async(r.config.num_threads >= 2 ? std::launch::async : std::launch::deferred, [&] {
-      std::vector<size_t> below;
-      for (size_t i = 0; i < r.map.size(); ++i)
-        if (r.map.xyz[i].z() <= z_cut) below.push_back(i);
       RenderOptions top;
       top.view = View::Top;
       top.trajectory = &r.trajectory;
-      render_png(out / "map_top.png", below.empty() ? r.map : r.map.select(below), top);
+      // The cut is drawn in place (no copy of the points below it); nothing below: the whole map.
+      if (std::any_of(r.map.xyz.begin(), r.map.xyz.end(), [z_cut](const Eigen::Vector3d& p) { return p.z() <= z_cut; }))
+        top.max_z = z_cut;
+      render_png(out / "map_top.png", r.map, top);
     });
     RenderOptions side;
     side.view = View::Side;

@@ -29,8 +29,8 @@ std::array<uint8_t, 3> turbo_rgb(double t) {
 
 namespace {
 
-// The value to colour by, per point.
-std::vector<double> colour_values(const PointCloud& c, ColorBy by) {
+// The value to colour by, per point (NaN for the points not drawn: the colour range skips them).
+std::vector<double> colour_values(const PointCloud& c, ColorBy by, double max_z) {
   std::vector<double> v(c.size());
   switch (by) {
     case ColorBy::Height:
@@ -45,6 +45,9 @@ std::vector<double> colour_values(const PointCloud& c, ColorBy by) {
       for (size_t i = 0; i < c.size(); ++i) v[i] = c.intensity[i];
       break;
   }
+  if (max_z < std::numeric_limits<double>::infinity())
+    for (size_t i = 0; i < c.size(); ++i)
+      if (!(c.xyz[i].z() <= max_z)) v[i] = std::numeric_limits<double>::quiet_NaN();
   return v;
 }
 
@@ -101,11 +104,13 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   cloud.check_consistent();
   const bool top = o.view == View::Top;
   auto uv = [top](const Eigen::Vector3d& p) { return Eigen::Vector2d(p.x(), top ? p.y() : p.z()); };
-  const std::vector<double> value = colour_values(cloud, o.color);
+  const std::vector<double> value = colour_values(cloud, o.color, o.max_z);
+  const bool cut = o.max_z < std::numeric_limits<double>::infinity();
+  const auto drawn = [cut, &o](const Eigen::Vector3d& p) { return p.allFinite() && (!cut || p.z() <= o.max_z); };
 
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (const auto& p : cloud.xyz)
-    if (p.allFinite()) lo = lo.cwiseMin(uv(p)), hi = hi.cwiseMax(uv(p));
+    if (drawn(p)) lo = lo.cwiseMin(uv(p)), hi = hi.cwiseMax(uv(p));
   if (top && o.trajectory)
     for (const auto& s : o.trajectory->poses()) lo = lo.cwiseMin(uv(s.T.translation())), hi = hi.cwiseMax(uv(s.T.translation()));
   if (!lo.allFinite()) lo.setZero(), hi.setOnes();  // nothing to draw: an empty frame
@@ -134,7 +139,7 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   std::vector<size_t> winner(depth.size(), SIZE_MAX);
   for (size_t i = 0; i < cloud.size(); ++i) {
     const Eigen::Vector3d& p = cloud.xyz[i];
-    if (!p.allFinite()) continue;
+    if (!drawn(p)) continue;
     const Eigen::Vector2d q = uv(p);
     const int c = std::min(cols - 1, int((q.x() - lo.x()) / info.pixel_m));
     const int r = rows - 1 - std::min(rows - 1, int((q.y() - lo.y()) / info.pixel_m));

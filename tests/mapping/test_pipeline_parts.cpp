@@ -1,17 +1,20 @@
 // Unit tests of the pipeline's internal parts: the evaluation's nearest-neighbour grid against brute
 // force and against the kd-tree it replaced, the output map at UTM-sized coordinates, the bounded
-// queue between the stages.
+// queue between the stages, the report's in-place floor-plan cut.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <limits>
 #include <random>
 #include <thread>
 
 #include "../../src/mapping/nn_grid.hpp"
 #include "../../src/mapping/pipeline_queue.hpp"
+#include "wearmap/core/atomic_file.hpp"
 #include "wearmap/eval/cloud_metrics.hpp"
 #include "wearmap/mapping/voxel_map.hpp"
 #include "wearmap/preprocess/kdtree.hpp"
+#include "wearmap/report/render.hpp"
 
 using namespace wearmap;
 
@@ -156,4 +159,33 @@ TEST(CentroidVoxelMap, MemoryPerVoxelOfALargeMap) {
   EXPECT_EQ(map.size(), distinct);
   EXPECT_GT(distinct, 500000u);
   EXPECT_LT(map.memory_bytes() / double(map.size()), 80.0) << "bytes per voxel";
+}
+
+// The report's floor-plan cut is drawn in place (RenderOptions::max_z) instead of rendering a copy
+// of the points below the cut: the two pictures must be the same, byte for byte.
+TEST(RenderCut, MaxZDrawsTheSamePictureAsACopyOfThePointsBelow) {
+  std::mt19937 rng(11);
+  PointCloud c;
+  c.xyz = room(rng, 20000, Eigen::Vector3d(500000.0, 5400000.0, 300.0));
+  for (size_t i = 0; i < c.size(); ++i) c.sweep.push_back(static_cast<uint32_t>(i / 500));
+  const double z_cut = 301.0;
+  std::vector<size_t> below;
+  for (size_t i = 0; i < c.size(); ++i)
+    if (c.xyz[i].z() <= z_cut) below.push_back(i);
+  ASSERT_GT(below.size(), 1000u);
+  ASSERT_LT(below.size(), c.size() - 1000);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "wearmap_render_cut";
+  std::filesystem::create_directories(dir);
+  for (ColorBy by : {ColorBy::Height, ColorBy::Sweep}) {
+    RenderOptions o;
+    o.color = by;
+    const RenderInfo a = render_png(dir / "copy.png", c.select(below), o);
+    o.max_z = z_cut;
+    const RenderInfo b = render_png(dir / "cut.png", c, o);
+    EXPECT_EQ(a.points_drawn, b.points_drawn);
+    EXPECT_EQ(a.value_lo, b.value_lo);
+    EXPECT_EQ(a.value_hi, b.value_hi);
+    EXPECT_EQ(read_file(dir / "copy.png"), read_file(dir / "cut.png")) << "colour by " << int(by);
+  }
+  std::filesystem::remove_all(dir);
 }

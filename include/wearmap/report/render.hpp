@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <vector>
 
 #include "wearmap/core/point_cloud.hpp"
@@ -21,6 +22,9 @@ struct RenderOptions {
   double pixel_m = 0.0;            // 0 = fit the cloud into max_size_px
   const Trajectory* trajectory = nullptr;  // drawn (top view) when set
   bool dark_background = false;    // white (default) or near-black background
+  // Only points with z <= max_z are drawn (a floor-plan cut); the others count for nothing (not
+  // for the bounds, not for the colour range): the same picture as of a copy holding just those.
+  double max_z = std::numeric_limits<double>::infinity();
 };
 
 // Layout: the points occupy a (cols x rows) area starting kRenderMarginPx from the left and top;
