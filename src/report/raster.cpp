@@ -1,9 +1,10 @@
-// Raster primitives and PNG encoding (libpng's simplified API, to memory).
+// Raster primitives and PNG encoding (libpng, to memory).
 #include "raster.hpp"
 
 #include <png.h>
 
 #include <algorithm>
+#include <csetjmp>
 #include <cstdlib>
 
 #include "wearmap/core/error.hpp"
@@ -80,20 +81,44 @@ void Raster::text(int x, int y_top, const std::string& s, Rgb c, int scale) {
   }
 }
 
+namespace {
+void append_bytes(png_structp png, png_bytep data, png_size_t n) {
+  auto* out = static_cast<std::vector<uint8_t>*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + n);
+}
+void no_flush(png_structp) {}
+
+// libpng reports errors by longjmp (C code: no exceptions through it). Only trivially destructible
+// locals live between the setjmp and the calls that may jump; false when libpng failed.
+bool write_png(png_structp png, png_infop info, const Raster& img, std::vector<uint8_t>* out) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  png_set_write_fn(png, out, append_bytes, no_flush);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(img.width), static_cast<png_uint_32>(img.height), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+  png_set_compression_level(png, 1);
+  png_write_info(png, info);
+  const size_t row = static_cast<size_t>(img.width) * 3;
+  for (int r = 0; r < img.height; ++r) png_write_row(png, const_cast<png_bytep>(img.rgb.data() + static_cast<size_t>(r) * row));
+  png_write_end(png, nullptr);
+  return true;
+}
+}  // namespace
+
+// libpng's full write API rather than the simplified one: that one tries every row filter on
+// every row at zlib level 6 and took ~35% of a whole `wearmap run` for the two map views. The map
+// pictures are mostly flat background: the 'sub' filter and zlib level 1 cost a fraction of that.
 std::vector<uint8_t> Raster::encode_png() const {
-  png_image img{};
-  img.version = PNG_IMAGE_VERSION;
-  img.width = static_cast<png_uint_32>(width);
-  img.height = static_cast<png_uint_32>(height);
-  img.format = PNG_FORMAT_RGB;
-  png_alloc_size_t size = 0;
-  const png_int_32 stride = static_cast<png_int_32>(width) * 3;
-  if (!png_image_write_to_memory(&img, nullptr, &size, 0, rgb.data(), stride, nullptr))
-    throw Error("png", std::string("encoding failed: ") + img.message);
-  std::vector<uint8_t> out(size);
-  if (!png_image_write_to_memory(&img, out.data(), &size, 0, rgb.data(), stride, nullptr))
-    throw Error("png", std::string("encoding failed: ") + img.message);
-  out.resize(size);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!info) {
+    png_destroy_write_struct(&png, nullptr);
+    throw Error("png", "cannot create the encoder (out of memory)");
+  }
+  std::vector<uint8_t> out;
+  const bool ok = write_png(png, info, *this, &out);
+  png_destroy_write_struct(&png, &info);
+  if (!ok) throw Error("png", "encoding failed");
   return out;
 }
 
