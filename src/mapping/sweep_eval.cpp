@@ -34,7 +34,10 @@ void SweepEvaluator::evaluate(const OdometryFrame& f, FrameRecord& rec) {
     rec.fitness = s.fitness;
   }
   if (!f.added_to_map) return;  // a rejected sweep is no fixed cloud for the next ones
-  const PointCloud raw_world = transformed(f.deskewed_body, f.T_world_body);
+  // Only the positions: the fixed clouds keep no attributes (no copy and no averaging of them).
+  PointCloud raw_world;
+  raw_world.xyz = f.deskewed_body.xyz;
+  transform_in_place(raw_world, f.T_world_body);
   const std::vector<Eigen::Vector3d> world = voxel_downsample(raw_world, config_.eval_voxel_m, threads_).xyz;
   prev_ = detail::NnGrid(kCellM);
   prev_.add(world);
