@@ -101,7 +101,7 @@ std::string summary_json(const RunResult& r) {
                  {"wall_ms_per_sweep", 1000.0 * s.wall_s / (s.sweeps ? s.sweeps : 1)},
                  {"realtime_factor", s.realtime_factor}};
   j["memory"] = {{"peak_rss_mb", s.peak_rss_mb}, {"ndt_voxels", s.ndt_voxels}, {"ndt_memory_mb", s.ndt_memory_mb},
-                 {"output_map_memory_mb", s.output_map_memory_mb}};
+                 {"output_map_memory_mb", s.output_map_memory_mb}, {"eval_memory_mb", s.eval_memory_mb}};
   j["map_points"] = s.map_points;
   const RunEvaluation& e = r.evaluation;
   if (e.has_groundtruth) {

@@ -266,6 +266,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   backend->finish(std::move(last));
   r.stats.secondary_skipped = backend->builder().secondary_dropped();
   r.stats.output_map_memory_mb = backend->builder().map().memory_bytes() / 1048576.0;
+  r.stats.eval_memory_mb = backend->evaluation_memory_bytes() / 1048576.0;
   r.map = backend->take_map();  // the voxel map is freed: it and the cloud are not both kept
   if (rec.rig.initial_pose)
     apply_anchor(r, anchor_correction(r.trajectory, *rec.rig.initial_pose, t_sweep0, use_imu ? &imu : nullptr));

@@ -87,6 +87,7 @@ class RunBackend {
   void finish(std::vector<PreparedSecondary> secondaries);
   void fill(std::vector<FrameRecord>& frames) const;  // copies the evaluation + map timings
   const MapBuilder& builder() const { return builder_; }
+  size_t evaluation_memory_bytes() const { return evaluator_.memory_bytes(); }
   PointCloud take_map() { return builder_.take_cloud(); }
 
  private:

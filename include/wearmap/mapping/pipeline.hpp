@@ -48,6 +48,7 @@ struct RunStats {
   double peak_rss_mb = 0.0;
   size_t map_points = 0, ndt_voxels = 0;
   double ndt_memory_mb = 0.0, output_map_memory_mb = 0.0;
+  double eval_memory_mb = 0.0;   // the evaluation's fixed clouds (map + previous sweep) at the end
   double avg_rmse_m = 0, min_rmse_m = 0, avg_rmse_prev_m = 0, min_rmse_prev_m = 0;
   double avg_inlier_rmse_m = 0, avg_fitness = 0;
 };
