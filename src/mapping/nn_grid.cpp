@@ -49,13 +49,15 @@ double NnGrid::nearest_sq(const Eigen::Vector3d& query) const {
   const double h = cell_m_;
   double margin = 1.0;  // distance (cells) from q to its own cell's faces
   for (int a = 0; a < 3; ++a) margin = std::min({margin, f[a], 1.0 - f[a]});
-  // Distance (m) along axis a from q to the cell at offset d (0 inside). Computed when needed: most
-  // queries end within the first ring, so a table for all kMaxRings cost more than the search.
-  const auto gap = [&f, h](int a, int d) { return d > 0 ? (d - f[a]) * h : d < 0 ? (-d - 1 + f[a]) * h : 0.0; };
+  // gap[a][d + r]: distance (m) along axis a from q to the cell at offset d (0 inside).
+  double gap[3][2 * kMaxRings + 1];
+  for (int a = 0; a < 3; ++a)
+    for (int d = -kMaxRings; d <= kMaxRings; ++d)
+      gap[a][d + kMaxRings] = d > 0 ? (d - f[a]) * h : d < 0 ? (-d - 1 + f[a]) * h : 0.0;
   const auto key_of = [this](uint32_t s) { return cells_[s].key; };
   double best = std::numeric_limits<double>::infinity();
   const auto visit = [&](int dx, int dy, int dz) {
-    const double gx = gap(0, dx), gy = gap(1, dy), gz = gap(2, dz);
+    const double gx = gap[0][dx + kMaxRings], gy = gap[1][dy + kMaxRings], gz = gap[2][dz + kMaxRings];
     if (gx * gx + gy * gy + gz * gz >= best) return;  // the whole cell is farther than the best
     const uint32_t s = cells_index_.find(KeyPacker::pack(cx + dx, cy + dy, cz + dz), key_of);
     if (s == SlotTable::kNone) return;
