@@ -32,9 +32,17 @@ void put_rec(uint8_t* p, size_t at, T v) {
   std::memcpy(p + at, &v, sizeof(T));
 }
 constexpr size_t kChunkPoints = size_t{1} << 15;
+// std::round without the libm call (three per point): half away from zero, exactly, for
+// |x| < 2^62 (x - trunc(x) is exact in double); NaN and huge values take the library's answer.
+inline double round_half_away(double x) {
+  if (!(std::abs(x) < 4e18)) return std::round(x);
+  const int64_t i = static_cast<int64_t>(x);
+  const double d = x - static_cast<double>(i);
+  return static_cast<double>(i + (d >= 0.5) - (d <= -0.5));
+}
 uint16_t u16_clamped(double v) {
   if (!(v > 0)) return 0;
-  return v >= 65535.0 ? 65535 : static_cast<uint16_t>(std::lround(v));
+  return v >= 65535.0 ? 65535 : static_cast<uint16_t>(round_half_away(v));
 }
 }  // namespace
 
@@ -75,7 +83,7 @@ void write_las(const std::string& path, const PointCloud& cloud, const WriteOpti
     for (size_t i = c0; i < c1; ++i) {
       uint8_t* r = chunk.data() + (i - c0) * rec;
       for (int k = 0; k < 3; ++k) {
-        const double q = std::round((cloud.xyz[i][k] - offset[k]) / scale);
+        const double q = round_half_away((cloud.xyz[i][k] - offset[k]) / scale);
         if (!(q >= std::numeric_limits<int32_t>::min() && q <= std::numeric_limits<int32_t>::max()))
           throw Error(path, "point " + std::to_string(i) + ": coordinate " + std::to_string(cloud.xyz[i][k]) +
                                 " does not fit a LAS int32 with scale " + std::to_string(scale) + " and offset " +
