@@ -5,12 +5,17 @@
 //  - BM_Eval_*: the per-sweep relative accuracy: nearest neighbours of the 0.2 m-downsampled sweep in
 //    the 5 cm map of earlier sweeps, with the incremental NnGrid vs a kd-tree rebuilt every sweep
 //    from the map points near the wearer (the evaluation before);
+//  - BM_VoxelDownsample_*: one sweep's centroids at the registration (0.2 m) and evaluation (5 cm)
+//    voxels, as the odometry and the evaluation compute them several times per sweep: the radix
+//    sort of compact keys vs the comparison sort of (key, index) it replaced (kept here only);
 //  - BM_Pipeline: `run_pipeline` end to end (reading, preparing, deskewing, NDT scan-to-map with
 //    IMU, evaluation, both LiDARs into the 2 cm map; outputs are not written) with 1 and 2 threads.
 // Sweeps are those of a simulated walk placed at their ground-truth pose (the mapping input of a
 // perfect registration). Datasets are simulated once into $TMPDIR/wearmap_bench_walk_<seconds>.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <optional>
@@ -133,6 +138,79 @@ void map_build(benchmark::State& state) {
                                                          benchmark::Counter::kInvert);
 }
 
+// voxel_downsample before (commit 5c8584c): (key, index) pairs sorted by comparison, then each
+// voxel's run reduced in index order; xyz, intensity and time here (what the sweeps carry).
+PointCloud sort_downsample_baseline(const PointCloud& c, double voxel_m) {
+  struct Entry {
+    uint64_t key;
+    size_t index;
+    bool operator<(const Entry& o) const { return key != o.key ? key < o.key : index < o.index; }
+  };
+  const double inv = 1.0 / voxel_m;
+  auto voxel = [inv](const Eigen::Vector3d& p) {
+    return std::array<int64_t, 3>{int64_t(std::floor(p.x() * inv)), int64_t(std::floor(p.y() * inv)),
+                                  int64_t(std::floor(p.z() * inv))};
+  };
+  std::array<int64_t, 3> lo{INT64_MAX, INT64_MAX, INT64_MAX};
+  for (const auto& p : c.xyz) {
+    const auto v = voxel(p);
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], v[a]);
+  }
+  std::vector<Entry> e(c.size());
+  for (size_t i = 0; i < c.size(); ++i) {
+    const auto v = voxel(c.xyz[i]);
+    e[i] = {(uint64_t(v[0] - lo[0]) << 42) | (uint64_t(v[1] - lo[1]) << 21) | uint64_t(v[2] - lo[2]), i};
+  }
+  std::sort(e.begin(), e.end());
+  PointCloud out;
+  for (size_t b = 0; b < e.size();) {
+    size_t end = b;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double si = 0.0, st = 0.0;
+    for (; end < e.size() && e[end].key == e[b].key; ++end) {
+      sum += c.xyz[e[end].index];
+      si += c.intensity[e[end].index];
+      st += c.time[e[end].index];
+    }
+    const double n = static_cast<double>(end - b);
+    out.xyz.push_back(sum / n);
+    out.intensity.push_back(static_cast<float>(si / n));
+    out.time.push_back(st / n);
+    b = end;
+  }
+  return out;
+}
+
+template <bool kRadix>
+void downsample(benchmark::State& state) {
+  const auto& sweeps = world_sweeps(kSweeps);
+  std::vector<PointCloud> clouds;
+  for (size_t k = 0; k < kSweeps; ++k) {  // the primary LiDAR
+    PointCloud c;
+    c.xyz = sweeps[k].xyz;
+    c.intensity = sweeps[k].intensity;
+    c.time = sweeps[k].time;
+    clouds.push_back(std::move(c));
+  }
+  double checksum = 0.0;
+  for (auto _ : state) {
+    checksum = 0.0;
+    for (const PointCloud& c : clouds)
+      for (double v : {0.2, 0.05}) {
+        const PointCloud d = kRadix ? voxel_downsample(c, v, 1) : sort_downsample_baseline(c, v);
+        checksum += d.xyz.back().x() + static_cast<double>(d.size());
+      }
+    benchmark::DoNotOptimize(checksum);
+  }
+  state.counters["checksum"] = checksum;  // must agree between the two (same centroids, same order)
+  state.counters["s_per_sweep"] = benchmark::Counter(static_cast<double>(kSweeps),
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+
+void BM_VoxelDownsample_Radix(benchmark::State& state) { downsample<true>(state); }
+void BM_VoxelDownsample_SortBaseline(benchmark::State& state) { downsample<false>(state); }
+
 void BM_MapBuild_OpenAddressing(benchmark::State& state) { map_build<CentroidVoxelMap>(state); }
 void BM_MapBuild_UnorderedMapBaseline(benchmark::State& state) { map_build<UnorderedCentroidMap>(state); }
 
@@ -200,6 +278,8 @@ void BM_Pipeline(benchmark::State& state) {
 
 BENCHMARK(BM_MapBuild_OpenAddressing)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MapBuild_UnorderedMapBaseline)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VoxelDownsample_Radix)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VoxelDownsample_SortBaseline)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Eval_NnGrid)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Eval_KdTreeBaseline)->Unit(benchmark::kMillisecond);
 // {walk seconds, threads}
