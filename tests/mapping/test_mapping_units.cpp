@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 
 #include "wearmap/core/error.hpp"
@@ -10,6 +11,7 @@
 #include "wearmap/mapping/config.hpp"
 #include "wearmap/mapping/health.hpp"
 #include "wearmap/mapping/imu_track.hpp"
+#include "wearmap/mapping/sweep_prep.hpp"
 #include "wearmap/mapping/voxel_map.hpp"
 #include "wearmap/preprocess/deskew.hpp"
 
@@ -192,4 +194,48 @@ TEST(Health, FlagsJumpAndImuDisagreement) {
   EXPECT_EQ(join_flags(flags), "not_converged|low_fitness");
   EXPECT_TRUE(needs_retry(flags));
   EXPECT_FALSE(needs_retry({"degenerate"}));
+}
+
+// prepare_sweep against a one-point-at-a-time reference: the same points (range, body box and
+// non-finite filters), in the same order, moved into the body frame (exactly), attributes kept.
+TEST(SweepPrep, MatchesAPointByPointReference) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-8.0, 8.0);
+  PointCloud in;
+  for (int i = 0; i < 5000; ++i) {
+    Eigen::Vector3d p(u(rng), u(rng), 0.3 * u(rng));
+    if (i % 97 == 0) p.x() = std::numeric_limits<double>::quiet_NaN();
+    in.xyz.push_back(p);
+    in.intensity.push_back(static_cast<float>(i % 256));
+    in.ring.push_back(static_cast<uint16_t>(i % 16));
+    in.time.push_back(1e-5 * i);
+  }
+  const Eigen::Isometry3d T = se3_exp((Eigen::Matrix<double, 6, 1>() << 0.1, -0.2, 0.3, 0.5, 0.1, 1.2).finished());
+  SweepPrepSettings s;
+  s.min_range_m = 1.5;
+  s.max_range_m = 9.0;
+  s.body_box = Eigen::AlignedBox3d(Eigen::Vector3d(-3.0, -3.0, -1.0), Eigen::Vector3d(3.0, 3.0, 3.0));
+  SweepPrepStats st;
+  const PointCloud out = prepare_sweep(in, T, s, &st);
+  size_t k = 0, nonfinite = 0, range = 0, body = 0;
+  for (size_t i = 0; i < in.size(); ++i) {
+    const Eigen::Vector3d& p = in.xyz[i];
+    if (!p.allFinite()) { ++nonfinite; continue; }
+    if (p.norm() < s.min_range_m || p.norm() > s.max_range_m) { ++range; continue; }
+    const Eigen::Vector3d q = T * p;
+    if (s.body_box.contains(q)) { ++body; continue; }
+    ASSERT_LT(k, out.size());
+    EXPECT_EQ(out.xyz[k], q) << "point " << i;
+    EXPECT_EQ(out.intensity[k], in.intensity[i]);
+    EXPECT_EQ(out.ring[k], in.ring[i]);
+    EXPECT_EQ(out.time[k], in.time[i]);
+    ++k;
+  }
+  EXPECT_EQ(k, out.size());
+  EXPECT_GT(range, 100u);
+  EXPECT_GT(body, 100u);
+  EXPECT_EQ(st.kept, out.size());
+  EXPECT_EQ(st.dropped_nonfinite, nonfinite);
+  EXPECT_EQ(st.dropped_range, range);
+  EXPECT_EQ(st.dropped_body, body);
 }
