@@ -1,6 +1,6 @@
 // Registration speed on the hdl32 pair (downsampled to 0.1 m, ~16k source points, resolution
-// 1.0 m): NDT align for 1/7/27 neighbours at 1 and 2 threads, NDT target build, and point-to-plane
-// ICP as the baseline of the same run. Run with --benchmark_repetitions=5 and read the medians.
+// 1.0 m): NDT align for 1/7/27 neighbours at 1 and 2 threads (with and without the thinned
+// warm-up), NDT target build, and point-to-plane ICP as the baseline of the same run. Run with --benchmark_repetitions=5 and read the medians.
 #include <benchmark/benchmark.h>
 
 #include "wearmap/io/cloud_io.hpp"
@@ -37,6 +37,7 @@ void BM_NdtAlign(benchmark::State& st) {
   RegistrationSettings s;
   s.neighbors = int(st.range(0));
   s.num_threads = int(st.range(1));
+  if (st.range(2) == 0) s.warmup_points = 0;  // baseline in the same run: the single-stage solve
   int iterations = 0;
   for (auto _ : st) {
     const RegistrationResult r = align_ndt(map, data().source, Eigen::Isometry3d::Identity(), s);
@@ -45,8 +46,9 @@ void BM_NdtAlign(benchmark::State& st) {
   }
   st.counters["iterations"] = iterations;
 }
-BENCHMARK(BM_NdtAlign)->Args({1, 1})->Args({1, 2})->Args({7, 1})->Args({7, 2})->Args({27, 1})
-    ->Unit(benchmark::kMillisecond)->UseRealTime();
+// Args: neighbours, threads, warm-up (1: the default thinned warm-up for 7/27 neighbours, 0: off).
+BENCHMARK(BM_NdtAlign)->Args({1, 1, 1})->Args({1, 2, 1})->Args({7, 1, 1})->Args({7, 2, 1})->Args({7, 1, 0})
+    ->Args({27, 1, 1})->Args({27, 1, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_PointToPlaneAlign(benchmark::State& st) {
   const IcpTarget target(data().target, true, 10, 1);

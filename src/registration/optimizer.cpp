@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "wearmap/core/error.hpp"
 #include "wearmap/core/pose.hpp"
@@ -91,6 +92,7 @@ RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationS
   double lambda = 1e-4;
   int iterations = 0;
   bool converged = false, last_rejected = false;
+  double max_length = std::numeric_limits<double>::infinity();
   while (iterations < s.max_iterations && lin.num_valid > 0) {
     Vector6d xi;
     if (!solve_step(lin, lambda, four_dof, &xi)) {
@@ -98,13 +100,13 @@ RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationS
       if (lambda > 1e12) break;
       continue;
     }
+    // After a rejection the trial is also capped at half the rejected step (in units of the
+    // thresholds): the trial length then falls at least geometrically, so a rejected direction
+    // reaches the termination test in a few cheap cost-only trials instead of waiting for the
+    // damping to shorten it (with lambda alone, steps near the thresholds shrank by ~10% per trial).
+    const double length = std::max(xi.tail<3>().norm() / s.translation_eps_m, xi.head<3>().norm() / s.rotation_eps_rad);
+    if (length > max_length) xi *= max_length / length;
     const Eigen::Isometry3d T_new = apply_step(T, xi);
-    // After a rejected trial the next one is likely rejected too: judge it by its cost alone.
-    const bool judge_by_cost = cost_only && last_rejected;
-    Linearization lin_new = judge_by_cost ? cost_only(T_new) : linearize(T_new);
-    double data_cost_new = lin_new.cost;
-    add_prior(prior, T_new, &lin_new);
-    ++iterations;
     // Termination: the step is below BOTH thresholds. An accepted step counts only if it is nearly
     // undamped (lambda <= 1 at most doubles the diagonal): a tiny step forced by heavy damping says
     // nothing about being at the minimum, and the next iterations would lower lambda and move on.
@@ -112,15 +114,31 @@ RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationS
     // that small, so the estimate is stuck within eps (NDT's cost is only piecewise smooth: points
     // crossing voxel faces change their neighbour sets, so its minimum often sits at such a kink).
     const bool small = xi.tail<3>().norm() < s.translation_eps_m && xi.head<3>().norm() < s.rotation_eps_rad;
+    const bool final_if_accepted = small && lambda <= 1.5;
+    // After a rejected trial the next one is likely rejected too, and a trial that ends the
+    // iterations when accepted needs no new linearization: judge both by their cost alone.
+    const bool judge_by_cost = cost_only && (last_rejected || final_if_accepted);
+    Linearization lin_new = judge_by_cost ? cost_only(T_new) : linearize(T_new);
+    double data_cost_new = lin_new.cost;
+    add_prior(prior, T_new, &lin_new);
+    ++iterations;
     last_rejected = !(lin_new.num_valid > 0 && lin_new.cost <= lin.cost);
+    max_length = last_rejected ? 0.5 * std::min(length, max_length) : std::numeric_limits<double>::infinity();
     if (!last_rejected) {
+      if (judge_by_cost && final_if_accepted) {
+        // Converged: the reported H (health) stays that of the previous point, within eps of T.
+        T = T_new, data_cost = data_cost_new;
+        lin.cost = lin_new.cost, lin.num_valid = lin_new.num_valid;
+        converged = true;
+        break;
+      }
       if (judge_by_cost) {
         lin_new = linearize(T_new);
         data_cost_new = lin_new.cost;
         add_prior(prior, T_new, &lin_new);
       }
       T = T_new, lin = std::move(lin_new), data_cost = data_cost_new;
-      if (small && lambda <= 1.5) converged = true;
+      if (final_if_accepted) converged = true;
       lambda = std::max(lambda * 0.1, 1e-8);
     } else {
       lambda *= 10.0;

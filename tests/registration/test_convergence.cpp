@@ -47,6 +47,30 @@ TEST(Convergence, MaxIterationsIsNotConverged) {
   EXPECT_FALSE(r.converged);
 }
 
+// With the thinned warm-up stage (a room of >= 2 * warmup_points points): both stages together stay
+// within max_iterations and a capped run is still not converged; the full run lands where the
+// single-stage solve does (within 1 mm / 0.01 deg) and on the truth.
+TEST(Convergence, WarmupKeepsTheCapAndTheResult) {
+  const RoomPair p = room_pair(pose_from_xyz_rpy_deg({0.3, 0.1, 0}, {0, 0, 5}));
+  RegistrationSettings s;
+  ASSERT_GE(p.source.size(), size_t(2 * s.warmup_points)) << "the warm-up must be exercised";
+  for (int cap : {4, 5, 7}) {
+    s.max_iterations = cap;
+    const RegistrationResult r = align(p.target, p.source, Eigen::Isometry3d::Identity(), s);
+    EXPECT_LE(r.iterations, cap);
+    if (r.iterations == cap) EXPECT_FALSE(r.converged) << "cap " << cap;
+  }
+  s.max_iterations = 40;
+  const RegistrationResult warm = align(p.target, p.source, Eigen::Isometry3d::Identity(), s);
+  s.warmup_points = 0;
+  const RegistrationResult single = align(p.target, p.source, Eigen::Isometry3d::Identity(), s);
+  EXPECT_TRUE(warm.converged);
+  EXPECT_LT(translation_error_m(warm.T_target_source, single.T_target_source), 0.001);
+  EXPECT_LT(rotation_error_deg(warm.T_target_source, single.T_target_source), 0.01);
+  EXPECT_LT(translation_error_m(warm.T_target_source, p.T_true), 0.005);
+  EXPECT_LT(rotation_error_deg(warm.T_target_source, p.T_true), 0.05);
+}
+
 // A flat floor leaves x, y and yaw unconstrained: the smallest Hessian eigenvalue is tiny compared
 // with the room's, and the condition number huge.
 TEST(Convergence, FlatFloorReportsDegeneracy) {
@@ -94,8 +118,13 @@ TEST(RotationPrior, PriorWithTrueRotationHelpsOnFloorAndFourDofKeepsRollPitch) {
   s.prior.R_target_source = T_true.linear();
   s.prior.yaw_stddev_rad = 0.0035;
   const RegistrationResult with = align(target, source, Eigen::Isometry3d::Identity(), s);
-  EXPECT_LT(rotation_error_deg(with.T_target_source, T_true), 0.05);
-  EXPECT_GT(rotation_error_deg(free.T_target_source, T_true), 0.5);  // yaw is free on a floor
+  const double err_with = rotation_error_deg(with.T_target_source, T_true);
+  const double err_free = rotation_error_deg(free.T_target_source, T_true);
+  EXPECT_LT(err_with, 0.05);
+  // Yaw is weakly observed on a floor (only by the patch's edges): the free solve ends off by an
+  // amount that depends on its path (0.19 deg with the thinned warm-up, > 0.5 deg without); the
+  // prior is what brings it in.
+  EXPECT_GT(err_free, 3.0 * err_with) << "free " << err_free << " deg, with prior " << err_with << " deg";
   // The floor fixes z, roll and pitch; the prior adds yaw: z within 5 mm.
   EXPECT_NEAR(with.T_target_source.translation().z(), T_true.translation().z(), 0.005);
 

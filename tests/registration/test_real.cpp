@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "wearmap/core/pose.hpp"
@@ -104,6 +105,24 @@ TEST_P(Hdl32Ndt, WithinFourCentimetresAndQuarterDegree) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Neighbours, Hdl32Ndt, testing::Values(1, 7, 27));
+
+// 20 random starts within +-0.5 m / +-0.2 m (z) / +-5 deg of the reference, DIRECT7 with the 2 m
+// level and the thinned warm-up (the defaults): every one within 4 cm and 0.25 deg. (The score has
+// a false minimum ~0.3 deg off; from 180 such starts, 1 ended there with the warm-up, 2 without.)
+TEST(Hdl32Pair, Direct7FromTwentyRandomStartsWithinFourCentimetresAndQuarterDegree) {
+  const Pair& p = hdl32();
+  const RegistrationSettings s = ndt_settings(7);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Vector3d xyz(0.5 * u(rng), 0.5 * u(rng), 0.2 * u(rng));
+    const Eigen::Vector3d rpy(5 * u(rng), 5 * u(rng), 5 * u(rng));
+    const RegistrationResult r = align(p.target, p.source, p.T_ref * pose_from_xyz_rpy_deg(xyz, rpy), s);
+    EXPECT_LT(translation_error_m(r.T_target_source, p.T_ref), 0.04) << "start " << k;
+    EXPECT_LT(rotation_error_deg(r.T_target_source, p.T_ref), 0.25) << "start " << k;
+    EXPECT_TRUE(r.converged) << "start " << k;
+  }
+}
 
 TEST(Hdl32Pair, PointToPlaneIcpBaselineWithinFourCentimetresAndQuarterDegree) {
   const Pair& p = hdl32();

@@ -13,6 +13,8 @@ namespace wearmap {
 // NDT (Magnusson 2009) of source points (source frame) against target (target frame), from T_init
 // = initial T_target_source. Multi-resolution levels in settings.coarse_resolutions_m build their
 // own coarse maps from the target's points only in align(); here the given map is used as is.
+// With 7/27 neighbours and a large source, a thinned warm-up runs first (settings.warmup_points);
+// the result's iterations and time_ms include it, everything else is the full cloud's.
 RegistrationResult align_ndt(const NdtMap& target, const std::vector<Eigen::Vector3d>& source,
                              const Eigen::Isometry3d& T_init, const RegistrationSettings& settings);
 

@@ -35,6 +35,12 @@ struct RegistrationSettings {
   // true: Newton with Magnusson's full Hessian (eq. 6.13, incl. second derivatives), damped by LM;
   // false: its positive semi-definite Gauss-Newton part only (w J^T C J, an IRLS).
   bool ndt_full_hessian = true;
+  // Warm-up (NDT with 7 or 27 neighbours): clouds of at least 2 * warmup_points points are first
+  // aligned on every k-th point (about warmup_points of them) with warmup_eps_factor times the
+  // step thresholds; the full cloud continues from there and its iterations alone decide
+  // convergence. 0 turns it off.
+  int warmup_points = 2000;
+  double warmup_eps_factor = 10.0;
   // ICP baselines
   double max_correspondence_m = 1.0;
   int normal_neighbors = 10;      // point-to-plane: k for target normals
