@@ -58,7 +58,9 @@ TEST(Convergence, WarmupKeepsTheCapAndTheResult) {
     s.max_iterations = cap;
     const RegistrationResult r = align(p.target, p.source, Eigen::Isometry3d::Identity(), s);
     EXPECT_LE(r.iterations, cap);
-    if (r.iterations == cap) EXPECT_FALSE(r.converged) << "cap " << cap;
+    if (r.iterations == cap) {
+      EXPECT_FALSE(r.converged) << "cap " << cap;
+    }
   }
   s.max_iterations = 40;
   const RegistrationResult warm = align(p.target, p.source, Eigen::Isometry3d::Identity(), s);
