@@ -10,6 +10,7 @@
 // s2 = sum w y y^T. The point loop therefore adds 10 moments per (point, Gaussian) pair plus the
 // 21-entry rank-one term, and each chunk folds the moments of the Gaussians it touched into H and g
 // once (first-touch order: deterministic for any thread count).
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -265,6 +266,15 @@ struct Kernel {
 
 namespace {
 
+// Smallest / largest eigenvalue of the translation block of H (tangent order [w, v]); 0 when
+// a direction has no curvature.
+double translation_conditioning(const Eigen::Matrix<double, 6, 6>& H) {
+  const Eigen::Matrix3d Ht = H.block<3, 3>(3, 3);
+  if (!Ht.allFinite()) return 0.0;
+  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Ht, Eigen::EigenvaluesOnly).eigenvalues();
+  return ev(2) > 0.0 ? std::max(ev(0), 0.0) / ev(2) : 0.0;
+}
+
 RegistrationResult align_ndt_stage(const NdtMap& target, const std::vector<Eigen::Vector3d>& source,
                                    const Eigen::Isometry3d& T_init, const RegistrationSettings& s) {
   if (s.neighbors != 1 && s.neighbors != 7 && s.neighbors != 27)
@@ -324,6 +334,15 @@ RegistrationResult align_ndt(const NdtMap& target, const std::vector<Eigen::Vect
   RegistrationResult res = align_ndt_stage(target, source, coarse.T_target_source, fine);
   res.iterations += coarse.iterations;
   res.time_ms += coarse.time_ms;
+  // A thinned cloud can move the solution along a barely constrained direction (a plane registered
+  // on itself: 10 cm along the plane, where the full cloud has no pull back): when the full
+  // solve finds such a direction, it is solved again from T_init without the warm-up.
+  if (translation_conditioning(res.H) < s.warmup_min_conditioning) {
+    RegistrationResult single = align_ndt_stage(target, source, T_init, s);
+    single.iterations += res.iterations;
+    single.time_ms += res.time_ms;
+    return single;
+  }
   return res;
 }
 

@@ -73,6 +73,17 @@ TEST(Convergence, WarmupKeepsTheCapAndTheResult) {
   EXPECT_LT(rotation_error_deg(warm.T_target_source, p.T_true), 0.05);
 }
 
+// A floor patch registered on itself: the thinned warm-up alone would shift the solution along the
+// floor (its subset's optimum differs where only the patch edges constrain x, y); the degenerate
+// translation makes align redo the full solve from the start, which stays at the identity.
+TEST(Convergence, WarmupOnADegeneratePlaneFallsBackToTheSingleStage) {
+  const auto floor = test::floor_points(16000, 3, 5.0);
+  RegistrationSettings s;
+  const RegistrationResult r = align(floor, floor, Eigen::Isometry3d::Identity(), s);
+  EXPECT_LT(r.T_target_source.translation().norm(), 0.001);
+  EXPECT_LT(rotation_error_deg(r.T_target_source, Eigen::Isometry3d::Identity()), 0.01);
+}
+
 // A flat floor leaves x, y and yaw unconstrained: the smallest Hessian eigenvalue is tiny compared
 // with the room's, and the condition number huge.
 TEST(Convergence, FlatFloorReportsDegeneracy) {

@@ -38,9 +38,12 @@ struct RegistrationSettings {
   // Warm-up (NDT with 7 or 27 neighbours): clouds of at least 2 * warmup_points points are first
   // aligned on every k-th point (about warmup_points of them) with warmup_eps_factor times the
   // step thresholds; the full cloud continues from there and its iterations alone decide
-  // convergence. 0 turns it off.
+  // convergence; when the full solve finds a barely constrained translation (smallest / largest
+  // eigenvalue of the Hessian's translation block < warmup_min_conditioning) it is redone from
+  // the initial guess without the warm-up (iterations then count all three solves). 0 points: off.
   int warmup_points = 2000;
   double warmup_eps_factor = 10.0;
+  double warmup_min_conditioning = 0.07;
   // ICP baselines
   double max_correspondence_m = 1.0;
   int normal_neighbors = 10;      // point-to-plane: k for target normals
