@@ -38,31 +38,36 @@ std::array<uint8_t, 3> turbo_rgb(double t) {
 
 namespace {
 
-// The value to colour by, per point (NaN for the points not drawn: the colour range skips them).
-std::vector<double> colour_values(const PointCloud& c, ColorBy by, double max_z) {
-  std::vector<double> v(c.size());
+// The value to colour by of point i.
+double colour_value(const PointCloud& c, ColorBy by, size_t i) {
   switch (by) {
-    case ColorBy::Height:
-      for (size_t i = 0; i < c.size(); ++i) v[i] = c.xyz[i].z();
-      break;
-    case ColorBy::Sweep:
-      if (!c.has_sweep()) throw usage_error("render", "colour by sweep, but the cloud has no sweep attribute");
-      for (size_t i = 0; i < c.size(); ++i) v[i] = c.sweep[i];
-      break;
-    case ColorBy::Intensity:
-      if (!c.has_intensity()) throw usage_error("render", "colour by intensity, but the cloud has no intensity");
-      for (size_t i = 0; i < c.size(); ++i) v[i] = c.intensity[i];
-      break;
+    case ColorBy::Height: return c.xyz[i].z();
+    case ColorBy::Sweep: return c.sweep[i];
+    case ColorBy::Intensity: return c.intensity[i];
   }
-  if (max_z < std::numeric_limits<double>::infinity())
-    for (size_t i = 0; i < c.size(); ++i)
-      if (!(c.xyz[i].z() <= max_z)) v[i] = std::numeric_limits<double>::quiet_NaN();
+  return 0.0;
+}
+
+// The finite values of the points drawn (z <= max_z), for the colour range only: one double per
+// point, built and consumed once (a map of millions of points, two views rendered at once).
+std::vector<double> colour_values(const PointCloud& c, ColorBy by, double max_z) {
+  if (by == ColorBy::Sweep && !c.has_sweep()) throw usage_error("render", "colour by sweep, but the cloud has no sweep attribute");
+  if (by == ColorBy::Intensity && !c.has_intensity())
+    throw usage_error("render", "colour by intensity, but the cloud has no intensity");
+  const bool cut = max_z < std::numeric_limits<double>::infinity();
+  std::vector<double> v;
+  v.reserve(c.size());
+  for (size_t i = 0; i < c.size(); ++i) {
+    if (cut && !(c.xyz[i].z() <= max_z)) continue;
+    const double x = colour_value(c, by, i);
+    if (std::isfinite(x)) v.push_back(x);
+  }
   return v;
 }
 
-// 1st and 99th percentile of the finite values: a few stray points must not flatten the colours.
-std::pair<double, double> robust_range(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+// 1st and 99th percentile of the values (reordered in place): a few stray points must not
+// flatten the colours.
+std::pair<double, double> robust_range(std::vector<double>&& v) {
   if (v.empty()) return {0.0, 1.0};
   const size_t n = v.size() - 1;
   const size_t ilo = static_cast<size_t>(std::floor(0.01 * double(n))), ihi = static_cast<size_t>(std::ceil(0.99 * double(n)));
@@ -113,7 +118,7 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   cloud.check_consistent();
   const bool top = o.view == View::Top;
   auto uv = [top](const Eigen::Vector3d& p) { return Eigen::Vector2d(p.x(), top ? p.y() : p.z()); };
-  const std::vector<double> value = colour_values(cloud, o.color, o.max_z);
+  std::vector<double> values = colour_values(cloud, o.color, o.max_z);
   const bool cut = o.max_z < std::numeric_limits<double>::infinity();
   const auto drawn = [cut, &o](const Eigen::Vector3d& p) { return p.allFinite() && (!cut || p.z() <= o.max_z); };
 
@@ -138,7 +143,8 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   info.width = std::max(cols + 2 * m, 200);  // room for the scale bar
   info.height = rows + 2 * m + kRenderLegendPx;
   info.u_min = lo.x(), info.v_min = lo.y();
-  std::tie(info.value_lo, info.value_hi) = robust_range(value);
+  std::tie(info.value_lo, info.value_hi) = robust_range(std::move(values));
+  values = std::vector<double>();  // freed before the depth buffer is allocated
 
   const Rgb bg = o.dark_background ? Rgb{18, 18, 22} : Rgb{255, 255, 255};
   const Rgb ink = o.dark_background ? Rgb{235, 235, 235} : Rgb{20, 20, 20};
@@ -161,7 +167,7 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
     for (int c = 0; c < cols; ++c) {
       const size_t i = winner[size_t(r) * size_t(cols) + size_t(c)];
       if (i == SIZE_MAX) continue;
-      img.set(m + c, m + r, turbo_rgb((value[i] - info.value_lo) / span));
+      img.set(m + c, m + r, turbo_rgb((colour_value(cloud, o.color, i) - info.value_lo) / span));
       ++info.points_drawn;
     }
   if (top && o.trajectory && !o.trajectory->empty()) {
