@@ -1,7 +1,8 @@
 #pragma once
 // Internal to wearmap_io: one reader and one writer per format, dispatched by cloud_io.cpp.
 // Readers get the whole file in memory; they throw wearmap::Error(path [+ ":line" / " byte N"],
-// reason). Writers build the file in memory and write it through AtomicFile.
+// reason). Writers go through AtomicFile: LAS and PLY stream their records in chunks, the other
+// formats (PCD, KITTI, CSV) build the file in memory first.
 #include <string>
 #include <string_view>
 
