@@ -18,6 +18,7 @@ void visit_fields(Config& c, Visitor&& v) {
   v("registration", c.registration);
   v("imu", c.imu);
   v("imu_mode", c.imu_mode);
+  v("imu_heading_prior", c.imu_heading_prior);
   v("deskew", c.deskew);
   v("deskew_iterations", c.deskew_iterations);
   v("min_range_m", c.min_range_m);
@@ -32,6 +33,8 @@ void visit_fields(Config& c, Visitor&& v) {
   v("max_iterations", c.max_iterations);
   v("recovery_resolution_m", c.recovery_resolution_m);
   v("local_map_radius_m", c.local_map_radius_m);
+  v("ndt_fine_resolution_m", c.ndt_fine_resolution_m);
+  v("ndt_fine_neighbors", c.ndt_fine_neighbors);
   v("icp_max_correspondence_m", c.icp_max_correspondence_m);
   v("icp_map_voxel_m", c.icp_map_voxel_m);
   v("icp_target_radius_m", c.icp_target_radius_m);
@@ -150,8 +153,11 @@ void validate(const RunConfig& c) {
   positive("eval_radius_m", c.eval_radius_m);  // the cap of a nearest-neighbour distance
   if (c.min_range_m < 0 || c.max_range_m <= c.min_range_m) throw usage_error("max_range_m", "must exceed min_range_m >= 0");
   if (c.local_map_radius_m < 0) throw usage_error("local_map_radius_m", "must be >= 0");
+  if (!(c.ndt_fine_resolution_m >= 0.0)) throw usage_error("ndt_fine_resolution_m", "must be >= 0 (0 = off)");
   if (c.ndt_neighbors != 1 && c.ndt_neighbors != 7 && c.ndt_neighbors != 27)
     throw usage_error("ndt_neighbors", "must be 1, 7 or 27");
+  if (c.ndt_fine_neighbors != 1 && c.ndt_fine_neighbors != 7 && c.ndt_fine_neighbors != 27)
+    throw usage_error("ndt_fine_neighbors", "must be 1, 7 or 27");
   if (c.max_iterations < 1) throw usage_error("max_iterations", "must be >= 1");
   if (c.num_threads < 1) throw usage_error("num_threads", "must be >= 1");
   if (c.deskew_iterations < 0 || c.deskew_iterations > 5) throw usage_error("deskew_iterations", "must be 0..5");

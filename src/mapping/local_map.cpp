@@ -15,7 +15,7 @@ struct LocalMap::Impl {
   bool to_map;
   RegistrationSettings settings;
   // scan-to-map
-  std::optional<NdtMap> ndt, ndt_coarse;
+  std::optional<NdtMap> ndt, ndt_coarse, ndt_fine;
   std::optional<NearPointMap> points;
   size_t adds = 0;
   // scan-to-scan
@@ -49,6 +49,7 @@ LocalMap::LocalMap(const RunConfig& c) : impl_(std::make_unique<Impl>()) {
   if (m.to_map && m.method == RegistrationMethod::Ndt) {
     m.ndt.emplace(m.ndt_settings(c.ndt_resolution_m));
     m.ndt_coarse.emplace(m.ndt_settings(c.recovery_resolution_m));
+    if (c.ndt_fine_resolution_m > 0.0) m.ndt_fine.emplace(m.ndt_settings(c.ndt_fine_resolution_m));
   } else if (m.to_map) {
     m.points.emplace(c.icp_map_voxel_m);
   }
@@ -71,7 +72,29 @@ RegistrationResult LocalMap::align(const std::vector<Eigen::Vector3d>& pts, cons
   }
   const bool ndt = m.method == RegistrationMethod::Ndt;
   if (m.to_map) {
-    if (ndt) return align_ndt(coarse ? *m.ndt_coarse : *m.ndt, pts, T_guess, s);
+    // The fine map needs a few sweeps before its voxels hold Gaussians on every wall (from one
+    // 0.2 m-downsampled sweep most 0.5 m voxels have < 5 points: the second sweep looked degenerate).
+    constexpr size_t kFineAfterSweeps = 10;
+    if (ndt && (coarse || !m.ndt_fine || m.adds < kFineAfterSweeps))
+      return align_ndt(coarse ? *m.ndt_coarse : *m.ndt, pts, T_guess, s);
+    if (ndt) {
+      // Second, finer stage from the first stage's result (its basin is narrower: ~ its resolution).
+      // It only refines: its pose is taken when it stays within 10 cm / 1 deg of the first stage's,
+      // and the result keeps the first stage's score, fitness and Hessian, so the health checks
+      // (score relative to recent sweeps, fitness, conditioning) judge one scale throughout.
+      RegistrationResult r = align_ndt(*m.ndt, pts, T_guess, s);
+      RegistrationSettings fine = s;
+      fine.resolution_m = m.config.ndt_fine_resolution_m;
+      fine.neighbors = m.config.ndt_fine_neighbors;
+      const RegistrationResult f = align_ndt(*m.ndt_fine, pts, r.T_target_source, fine);
+      const bool refines = f.converged && f.num_correspondences * 2 > f.num_points &&
+                           translation_error_m(f.T_target_source, r.T_target_source) < 0.10 &&
+                           rotation_error_deg(f.T_target_source, r.T_target_source) < 1.0;
+      if (refines) r.T_target_source = f.T_target_source;
+      r.iterations += f.iterations;
+      r.time_ms += f.time_ms;
+      return r;
+    }
     const IcpTarget target(m.points->near(T_guess.translation(), m.config.icp_target_radius_m),
                            m.method == RegistrationMethod::PointToPlane, s.normal_neighbors, s.num_threads);
     return align_icp(target, pts, T_guess, s);
@@ -117,10 +140,12 @@ void LocalMap::add(const std::vector<Eigen::Vector3d>& pts_body, const Eigen::Is
   if (m.ndt) {
     m.ndt->add(world, m.settings.num_threads);
     m.ndt_coarse->add(world, m.settings.num_threads);
+    if (m.ndt_fine) m.ndt_fine->add(world, m.settings.num_threads);
     // Bounded local map for very long walks: the cost of a prune is O(map), so prune every 10 sweeps.
     if (m.config.local_map_radius_m > 0.0 && m.adds % 10 == 0) {
       m.ndt->remove_outside(T_world_body.translation(), m.config.local_map_radius_m);
       m.ndt_coarse->remove_outside(T_world_body.translation(), m.config.local_map_radius_m);
+      if (m.ndt_fine) m.ndt_fine->remove_outside(T_world_body.translation(), m.config.local_map_radius_m);
     }
   } else {
     m.points->add(world);
@@ -136,7 +161,8 @@ size_t LocalMap::size() const {
 
 size_t LocalMap::memory_bytes() const {
   const Impl& m = *impl_;
-  if (m.ndt) return m.ndt->memory_bytes() + m.ndt_coarse->memory_bytes();
+  if (m.ndt)
+    return m.ndt->memory_bytes() + m.ndt_coarse->memory_bytes() + (m.ndt_fine ? m.ndt_fine->memory_bytes() : 0);
   if (m.points) return m.points->size() * 40;
   return m.prev_body.size() * 24;
 }

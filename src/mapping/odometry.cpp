@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <optional>
 
 #include "wearmap/core/pose.hpp"
@@ -16,8 +17,12 @@ namespace wearmap {
 
 struct Odometry::Impl {
   OdometrySetup setup;
-  LocalMap map;
+  std::optional<LocalMap> map_storage;  // optional: rebuilt once, at the second sweep
+  LocalMap& map;
   bool started = false;
+  // The first sweep (body frame, raw) until the second one tells the motion to deskew it with.
+  std::optional<PointCloud> first_body;
+  double first_t = 0.0, first_t_sweep = 0.0;
   double t_prev = 0.0, dt_last = 0.0;
   Eigen::Isometry3d T_prev = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d V_last = Eigen::Isometry3d::Identity();  // T_prev-1_prev (last sweep-to-sweep motion)
@@ -25,7 +30,22 @@ struct Odometry::Impl {
 
   std::deque<double> recent_scores;  // score per point of the last accepted sweeps
 
-  explicit Impl(const OdometrySetup& s) : setup(s), map(s.config) {}
+  explicit Impl(const OdometrySetup& s) : setup(s), map_storage(std::in_place, s.config), map(*map_storage) {}
+
+  // The first sweep anchored the map without deskewing (no motion known yet): smeared by the walk
+  // over its 0.1 s (12 cm at 1.2 m/s), which put every later pose ~3 cm off along the first
+  // direction of travel. Once the second sweep is registered, the map is rebuilt from the first
+  // sweep deskewed with that motion and the second sweep is registered again to it.
+  void redeskew_first(OdometryFrame& f, const PointCloud& body, double t, double t_sweep, double dt,
+                      const RotationPrior& prior) {
+    const Eigen::Isometry3d motion = T_prev.inverse() * f.reg.T_target_source;
+    PointCloud scratch;
+    const std::vector<Eigen::Vector3d> first = prepare(*first_body, first_t, first_t_sweep, motion, dt, &scratch);
+    map_storage.emplace(setup.config);
+    map.add(first, T_prev);
+    f.points_body = prepare(body, t, t_sweep, motion, dt, &f.deskewed_body);
+    f.reg = map.align(f.points_body, f.reg.T_target_source, prior, false);
+  }
 
   // Median of recent_scores (what a healthy sweep scores here); 0 when unknown.
   double score_reference() const {
@@ -155,7 +175,8 @@ struct Odometry::Impl {
     p.enabled = true;
     p.R_target_source = R_world_ground * setup.imu->q_ground_body(t).toRotationMatrix();
     p.roll_pitch_stddev_rad = setup.imu_roll_pitch_stddev_rad;
-    p.yaw_stddev_rad = setup.imu_heading_stddev_rad;
+    p.yaw_stddev_rad = setup.config.imu_heading_prior ? setup.imu_heading_stddev_rad
+                                                      : std::numeric_limits<double>::infinity();
     return p;
   }
 };
@@ -177,6 +198,11 @@ OdometryFrame Odometry::process(double t, double t_sweep, const PointCloud& body
       m.R_world_ground = f.T_world_body.linear() * m.setup.imu->q_ground_body(t).toRotationMatrix().transpose();
     f.points_body = m.prepare(body, t, t_sweep, Eigen::Isometry3d::Identity(), 0.0, &f.deskewed_body);
     m.map.add(f.points_body, f.T_world_body);
+    if (m.setup.use_deskew && body.has_time() && m.setup.config.mode == "scan-to-map") {
+      m.first_body = body;
+      m.first_t = t;
+      m.first_t_sweep = t_sweep;
+    }
     m.started = true;
     m.T_prev = f.T_world_body;
     m.t_prev = t;
@@ -198,6 +224,10 @@ OdometryFrame Odometry::process(double t, double t_sweep, const PointCloud& body
     const Eigen::Isometry3d motion_est = m.T_prev.inverse() * f.reg.T_target_source;
     f.points_body = m.prepare(body, t, t_sweep, motion_est, dt, &f.deskewed_body);
     f.reg = m.map.align(f.points_body, f.reg.T_target_source, prior, false);
+  }
+  if (m.first_body) {
+    m.redeskew_first(f, body, t, t_sweep, dt, prior);
+    m.first_body.reset();
   }
   HealthInput h{&f.reg, f.T_guess, f.reg.T_target_source, m.T_prev, R_imu, m.score_reference()};
   f.flags = judge_registration(h, m.setup.config);

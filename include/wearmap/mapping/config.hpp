@@ -12,7 +12,11 @@ struct RunConfig {
   std::string mode = "scan-to-map";    // scan-to-map (suggested) | scan-to-scan (traditional)
   std::string registration = "ndt";    // ndt | icp | point-to-plane
   std::string imu = "auto";            // auto (on when the recording has IMU data) | on | off
-  std::string imu_mode = "prealign";   // prealign (initial-guess rotation) | prior | both
+  // prealign (IMU rotation as the initial guess) | prior (a rotation prior in the solve) | both.
+  // both + roll/pitch-only prior: ATE 0.47-0.55 cm vs prealign 0.56-0.65 cm (85 s walks, 3 seeds).
+  std::string imu_mode = "both";
+  bool imu_heading_prior = false;      // prior/both: also pull the heading; off: roll/pitch only (gravity),
+                                       // a magnetometer heading is doubtful indoors (2 deg/min drift: 0.54 -> 1.0 cm)
   std::string deskew = "auto";         // auto (on when points carry times) | on | off
   int deskew_iterations = 0;           // re-deskew with the registered motion + re-register passes
   // Sweep preparation (body frame = rig.body_frame).
@@ -29,6 +33,10 @@ struct RunConfig {
   int max_iterations = 30;
   double recovery_resolution_m = 2.0;  // coarser NDT map used to retry a suspicious sweep
   double local_map_radius_m = 0.0;     // > 0: NDT voxels farther than this from the wearer are dropped
+  // > 0: a second NDT stage at this finer resolution, from the result of the first (scan-to-map;
+  // 0 = off). 0.5 m: ATE 1.8 -> 0.55 cm on the 85 s walk; 0.4 m diverged (basin too narrow).
+  double ndt_fine_resolution_m = 0.5;
+  int ndt_fine_neighbors = 1;          // 1, 7 or 27 voxels per point in the fine stage
   // ICP baselines (scan-to-map target = map points near the wearer).
   double icp_max_correspondence_m = 0.5;
   double icp_map_voxel_m = 0.2;

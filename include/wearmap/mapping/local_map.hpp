@@ -1,8 +1,11 @@
 #pragma once
 // The registration target of the odometry, one interface for the paper's two strategies:
 //  scan-to-map  NDT: an NdtMap in the world frame updated incrementally with each accepted sweep
-//               (NdtMap::add, never rebuilt), plus a coarser one for retries; optionally bounded
-//               around the wearer (local_map_radius_m). ICP: a voxel-hashed point map, the target
+//               (NdtMap::add, never rebuilt), plus a coarser one for retries and, with
+//               ndt_fine_resolution_m, a finer one for a second stage from the first's result
+//               (the 1 m Gaussians blur walls, corners and door frames together; 0.5 m ones
+//               separate them, but their basin is too narrow to start from the motion guess);
+//               optionally bounded around the wearer (local_map_radius_m). ICP: a voxel-hashed point map, the target
 //               being built from the map points near the wearer each sweep.
 //  scan-to-scan the previous accepted sweep only (poses chained).
 #include <Eigen/Geometry>
