@@ -4,7 +4,8 @@
 mode: scan-to-map            # scan-to-map (suggested) | scan-to-scan (traditional)
 registration: ndt            # ndt | icp | point-to-plane
 imu: auto                    # auto (on when imu.csv exists) | on | off
-imu_mode: prealign           # prealign (IMU rotation as the initial guess) | prior | both
+imu_mode: both               # prealign (IMU rotation as the initial guess) | prior | both
+imu_heading_prior: false     # prior/both: false = roll/pitch only (gravity); indoor heading is doubtful
 deskew: auto                 # auto (on when points carry a time) | on | off
 deskew_iterations: 0         # re-deskew with the registered motion + re-register passes
 # Sweep preparation (body frame)
@@ -21,6 +22,8 @@ ndt_neighbors: 7
 max_iterations: 30
 recovery_resolution_m: 2.0   # coarser map for the retry of a suspicious sweep
 local_map_radius_m: 0.0      # > 0: bounded NDT map around the wearer (very long walks)
+ndt_fine_resolution_m: 0.5   # second, finer NDT stage after the 1 m one (0 = off)
+ndt_fine_neighbors: 1        # 1, 7 or 27 voxels per point in the fine stage
 # ICP baselines
 icp_max_correspondence_m: 0.5
 icp_map_voxel_m: 0.2
