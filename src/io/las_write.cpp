@@ -20,6 +20,7 @@
 #include "format_readers.hpp"
 #include "wearmap/core/atomic_file.hpp"
 #include "wearmap/core/error.hpp"
+#include "wearmap/core/rounding.hpp"
 
 namespace wearmap::io {
 namespace {
@@ -32,14 +33,6 @@ void put_rec(uint8_t* p, size_t at, T v) {
   std::memcpy(p + at, &v, sizeof(T));
 }
 constexpr size_t kChunkPoints = size_t{1} << 15;
-// std::round without the libm call (three per point): half away from zero, exactly, for
-// |x| < 2^62 (x - trunc(x) is exact in double); NaN and huge values take the library's answer.
-inline double round_half_away(double x) {
-  if (!(std::abs(x) < 4e18)) return std::round(x);
-  const int64_t i = static_cast<int64_t>(x);
-  const double d = x - static_cast<double>(i);
-  return static_cast<double>(i + (d >= 0.5) - (d <= -0.5));
-}
 uint16_t u16_clamped(double v) {
   if (!(v > 0)) return 0;
   return v >= 65535.0 ? 65535 : static_cast<uint16_t>(round_half_away(v));

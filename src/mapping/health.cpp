@@ -1,21 +1,16 @@
 #include "wearmap/mapping/health.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 
 #include "wearmap/core/pose.hpp"
+#include "wearmap/registration/registration.hpp"
 
 namespace wearmap {
 
 double translation_conditioning(const RegistrationResult& r) {
-  // Tangent order of H is [rotation, translation] (registration/optimizer.cpp).
-  const Eigen::Matrix3d Ht = r.H.block<3, 3>(3, 3);
-  if (!Ht.allFinite()) return 0.0;
-  if (Ht.isZero(0.0)) return std::numeric_limits<double>::quiet_NaN();  // no Hessian: nothing to judge
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(Ht, Eigen::EigenvaluesOnly);
-  const Eigen::Vector3d ev = es.eigenvalues();
-  return ev(2) > 0.0 ? std::max(ev(0), 0.0) / ev(2) : 0.0;
+  if (r.H.block<3, 3>(3, 3).isZero(0.0)) return std::numeric_limits<double>::quiet_NaN();  // no Hessian: nothing to judge
+  return translation_conditioning(r.H);
 }
 
 std::vector<std::string> judge_registration(const HealthInput& in, const RunConfig& c) {

@@ -83,8 +83,7 @@ RegistrationResult LocalMap::align(const std::vector<Eigen::Vector3d>& pts, cons
       // and the result keeps the first stage's score, fitness and Hessian, so the health checks
       // (score relative to recent sweeps, fitness, conditioning) judge one scale throughout.
       RegistrationResult r = align_ndt(*m.ndt, pts, T_guess, s);
-      RegistrationSettings fine = s;
-      fine.resolution_m = m.config.ndt_fine_resolution_m;
+      RegistrationSettings fine = s;  // the resolution is the fine map's own
       fine.neighbors = m.config.ndt_fine_neighbors;
       const RegistrationResult f = align_ndt(*m.ndt_fine, pts, r.T_target_source, fine);
       const bool refines = f.converged && f.num_correspondences * 2 > f.num_points &&

@@ -5,18 +5,9 @@
 #include <vector>
 
 #include "wearmap/core/pose.hpp"
+#include "wearmap/core/rounding.hpp"
 
 namespace wearmap {
-namespace {
-// std::lround without the libm call (it was ~2% of a whole run: once per point of every deskew):
-// round half away from zero, exactly, for |x| < 2^62; x - trunc(x) is exact in double.
-inline long round_half_away(double x) {
-  if (!(std::abs(x) < 4e18)) return std::lround(x);  // NaN and huge values: the library's answer
-  const long i = static_cast<long>(x);
-  const double d = x - static_cast<double>(i);
-  return i + (d >= 0.5) - (d <= -0.5);
-}
-}  // namespace
 
 void deskew_in_place(PointCloud& cloud, const SweepMotion& T_start_sensor, int samples) {
   if (!cloud.has_time() || cloud.empty()) return;
@@ -33,7 +24,9 @@ void deskew_in_place(PointCloud& cloud, const SweepMotion& T_start_sensor, int s
   }
   const double inv_step = step > 0.0 ? 1.0 / step : 0.0;
   for (size_t k = 0; k < cloud.size(); ++k) {
-    const int i = std::clamp(static_cast<int>(round_half_away((cloud.time[k] - t0) * inv_step)), 0, n - 1);
+    // The nearest sample (round_half_away: no libm call, once per point); NaN -> sample 0.
+    const double r = round_half_away((cloud.time[k] - t0) * inv_step);
+    const int i = r >= 0.0 ? (r < n - 1 ? static_cast<int>(r) : n - 1) : 0;
     cloud.xyz[k] = R[i] * cloud.xyz[k] + p[i];
   }
 }

@@ -266,15 +266,6 @@ struct Kernel {
 
 namespace {
 
-// Smallest / largest eigenvalue of the translation block of H (tangent order [w, v]); 0 when
-// a direction has no curvature.
-double translation_conditioning(const Eigen::Matrix<double, 6, 6>& H) {
-  const Eigen::Matrix3d Ht = H.block<3, 3>(3, 3);
-  if (!Ht.allFinite()) return 0.0;
-  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Ht, Eigen::EigenvaluesOnly).eigenvalues();
-  return ev(2) > 0.0 ? std::max(ev(0), 0.0) / ev(2) : 0.0;
-}
-
 RegistrationResult align_ndt_stage(const NdtMap& target, const std::vector<Eigen::Vector3d>& source,
                                    const Eigen::Isometry3d& T_init, const RegistrationSettings& s) {
   if (s.neighbors != 1 && s.neighbors != 7 && s.neighbors != 27)
@@ -305,6 +296,13 @@ RegistrationResult align_ndt_stage(const NdtMap& target, const std::vector<Eigen
 }
 
 }  // namespace
+
+double translation_conditioning(const Eigen::Matrix<double, 6, 6>& H) {
+  const Eigen::Matrix3d Ht = H.block<3, 3>(3, 3);
+  if (!Ht.allFinite()) return 0.0;
+  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Ht, Eigen::EigenvaluesOnly).eigenvalues();
+  return ev(2) > 0.0 ? std::max(ev(0), 0.0) / ev(2) : 0.0;
+}
 
 // The far-from-optimum iterations only have to find the basin: a thinned cloud (every k-th point,
 // spatially uniform after a voxel filter) does that at a fraction of the cost, and the full cloud

@@ -10,17 +10,9 @@
 #include "raster.hpp"
 #include "wearmap/core/atomic_file.hpp"
 #include "wearmap/core/error.hpp"
+#include "wearmap/core/rounding.hpp"
 
 namespace wearmap {
-
-namespace {
-// std::lround without the libm call (three per pixel): half away from zero, exactly, for the
-// non-negative values here (x - trunc(x) is exact in double).
-inline long round_half_away_nonneg(double x) {
-  const long i = static_cast<long>(x);
-  return i + (x - static_cast<double>(i) >= 0.5);
-}
-}  // namespace
 
 std::array<uint8_t, 3> turbo_rgb(double t) {
   // Polynomial fit of the turbo colormap by Ruofei Du (Google, 2019): channel = sum c_k t^k, k=0..5.
@@ -31,7 +23,7 @@ std::array<uint8_t, 3> turbo_rgb(double t) {
   auto poly = [t](const double* c) {
     double v = 0.0;
     for (int k = 5; k >= 0; --k) v = v * t + c[k];
-    return static_cast<uint8_t>(round_half_away_nonneg(255.0 * std::clamp(v, 0.0, 1.0)));
+    return static_cast<uint8_t>(round_half_away(255.0 * std::clamp(v, 0.0, 1.0)));
   };
   return {poly(kR), poly(kG), poly(kB)};
 }

@@ -194,4 +194,32 @@ TEST_F(PipelineCli, BadInputExitsWithOneLine) {
   c = sh("run " + dataset.string() + " --out " + (root / "o3").string() + " --mode sideways");
   EXPECT_EQ(c.code, 2) << c.out;
 }
+// Issue 5's accuracy target, end to end through the real CLI: scan-to-map + IMU with the default
+// settings on a ~100 m simulated walk (85 s at 1.2 m/s on university-floor, seed 1: one 78 m round
+// of the route and 24 m of the second) must reach ATE (SE(3)-aligned) <= 2 cm and reference
+// distances RMSE <= 1 cm against the simulator's ground truth (the paper: 13.1 cm).
+// The evaluation (per-sweep RMSE) is switched off: ATE and the reference check do not use it.
+TEST(AccuracyWalk, Walk100mScanToMapImu_AteAtMost2cm_ReferenceRmseAtMost1cm) {
+  const fs::path root = fs::temp_directory_path() / ("wearmap_accuracy_walk_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  const fs::path walk = root / "walk", out = root / "run";
+  const Cmd sim = sh("simulate --out " + walk.string() + " --duration 85 --seed 1");
+  ASSERT_EQ(sim.code, 0) << sim.out;
+  const Cmd run = sh("run " + walk.string() + " --out " + out.string() + " --evaluate false --map-formats pcd");
+  ASSERT_EQ(run.code, 0) << run.out;
+  const nlohmann::json s = read_json(out / "summary.json");
+  fs::remove_all(root);
+  const double ate = s["trajectory_accuracy"]["ate_se3_aligned"]["rmse_m"];
+  const double ate_raw = s["trajectory_accuracy"]["ate_unaligned"]["rmse_m"];
+  const double ref = s["reference_accuracy"]["rmse_m"];
+  const int checks = s["reference_accuracy"]["ok"];
+  std::printf("85 s walk: ATE %.4f m (unaligned %.4f m), reference RMSE %.4f m over %d checks, flagged %d\n", ate,
+              ate_raw, ref, checks, s["sweeps"]["flagged"].get<int>());
+  EXPECT_EQ(s["sweeps"]["registered"].get<int>(), 850);
+  EXPECT_EQ(s["sweeps"]["fallback"].get<int>(), 0);
+  EXPECT_LE(ate, 0.02) << "ATE SE(3)-aligned (m)";
+  EXPECT_LE(ref, 0.01) << "reference distances RMSE (m)";
+  EXPECT_GE(checks, 8) << "every reference distance of the site measured";
+}
+
 }  // namespace

@@ -18,6 +18,11 @@ namespace wearmap {
 RegistrationResult align_ndt(const NdtMap& target, const std::vector<Eigen::Vector3d>& source,
                              const Eigen::Isometry3d& T_init, const RegistrationSettings& settings);
 
+// Smallest / largest eigenvalue of the translation block of a registration Hessian (tangent order
+// [rotation, translation]): ~0 when a direction of motion is unconstrained (along a featureless
+// corridor, in a single plane), ~0.1-1 in a room; 0 for a non-finite block or no curvature.
+double translation_conditioning(const Eigen::Matrix<double, 6, 6>& H);
+
 // Target for the ICP baselines: points + kd-tree (+ normals for point-to-plane).
 class IcpTarget {
  public:
