@@ -23,6 +23,9 @@ class NnGrid {
   explicit NnGrid(double cell_m = 0.25, double dedup_voxel_m = 0.0);
 
   void add(const std::vector<Eigen::Vector3d>& points);
+  // Empties the grid (a new origin is taken from the next point) but keeps the cells' memory: the
+  // evaluation refills the previous-sweep grid every sweep.
+  void clear();
   // Squared distance from q to the nearest point; +inf when the grid is empty.
   double nearest_sq(const Eigen::Vector3d& q) const;
   size_t size() const { return points_; }
@@ -41,7 +44,8 @@ class NnGrid {
   double cell_m_;
   KeyPacker cells_keys_;
   SlotTable cells_index_;
-  std::vector<Cell> cells_;
+  std::vector<Cell> cells_;  // cells_[0, used_) are in use; the rest keep their memory for reuse
+  size_t used_ = 0;
   bool dedup_;
   KeyPacker voxel_keys_;
   SlotTable voxel_index_;

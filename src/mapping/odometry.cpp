@@ -37,13 +37,13 @@ struct Odometry::Impl {
   // direction of travel. Once the second sweep is registered, the map is rebuilt from the first
   // sweep deskewed with that motion and the second sweep is registered again to it.
   void redeskew_first(OdometryFrame& f, const PointCloud& body, double t, double t_sweep, double dt,
-                      const RotationPrior& prior) {
+                      const RotationPrior& prior, std::vector<Eigen::Vector3d>& deskewed) {
     const Eigen::Isometry3d motion = T_prev.inverse() * f.reg.T_target_source;
-    PointCloud scratch;
-    const std::vector<Eigen::Vector3d> first = prepare(*first_body, first_t, first_t_sweep, motion, dt, &scratch);
+    std::vector<Eigen::Vector3d> scratch;
+    const std::vector<Eigen::Vector3d> first = prepare(*first_body, first_t, first_t_sweep, motion, dt, scratch);
     map_storage.emplace(setup.config);
     map.add(first, T_prev);
-    f.points_body = prepare(body, t, t_sweep, motion, dt, &f.deskewed_body);
+    f.points_body = prepare(body, t, t_sweep, motion, dt, deskewed);
     f.reg = map.align(f.points_body, f.reg.T_target_source, prior, false);
   }
 
@@ -81,17 +81,33 @@ struct Odometry::Impl {
                                                     : Eigen::Matrix<double, 6, 1>::Zero();
     const ImuTrack* track = imu() ? setup.imu : nullptr;
     const double offset = t_sweep - t_ref;
-    return [xi, track, t_ref, offset](double tau) {
+    // track->delta(t_ref, t) = (q(t_ref)^-1 q(t)).toRotationMatrix(): the same product with q(t_ref)
+    // looked up once per sweep instead of once per sample (bit for bit the same rotation).
+    const Eigen::Quaterniond q_ref_inv =
+        track ? track->q_ground_body(t_ref).conjugate() : Eigen::Quaterniond::Identity();
+    return [xi, track, q_ref_inv, t_ref, offset](double tau) {
       Eigen::Isometry3d T = se3_exp(xi * (tau + offset));
-      if (track) T.linear() = track->delta(t_ref, t_ref + tau + offset);
+      if (track) T.linear() = (q_ref_inv * track->q_ground_body(t_ref + tau + offset)).toRotationMatrix();
       return T;
     };
   }
 
-  std::vector<Eigen::Vector3d> prepare(const PointCloud& body, double t, double t_sweep,
-                                       const Eigen::Isometry3d& motion, double dt, PointCloud* deskewed) const {
-    *deskewed = setup.use_deskew && body.has_time() ? deskew(body, sweep_motion(t, t_sweep, motion, dt)) : body;
-    return voxel_downsample(*deskewed, setup.config.reg_voxel_m, setup.config.num_threads).xyz;
+  bool deskews(const PointCloud& body) const { return setup.use_deskew && body.has_time(); }
+
+  // The registered sweep: deskewed (positions only, into `deskewed`; left empty when not
+  // deskewing: the body's own positions are used) and downsampled. Only the positions: the
+  // attributes of the full sweep go to the back end untouched (moved, not copied).
+  std::vector<Eigen::Vector3d> prepare(const PointCloud& body, double t, double t_sweep, const Eigen::Isometry3d& motion,
+                                       double dt, std::vector<Eigen::Vector3d>& deskewed) const {
+    std::vector<Eigen::Vector3d> points;
+    if (deskews(body)) {
+      deskew_positions(body, sweep_motion(t, t_sweep, motion, dt), deskewed);
+      voxel_downsample_xyz(deskewed, setup.config.reg_voxel_m, points);
+    } else {
+      deskewed.clear();
+      voxel_downsample_xyz(body.xyz, setup.config.reg_voxel_m, points);
+    }
+    return points;
   }
 
   struct RetryResult {
@@ -99,7 +115,7 @@ struct Odometry::Impl {
     RegistrationResult fine;
     std::vector<std::string> flags;
     std::vector<Eigen::Vector3d> points_body;  // deskewed with the retry's motion
-    PointCloud deskewed_body;
+    std::vector<Eigen::Vector3d> deskewed;     // full resolution, positions (empty: not deskewed)
   };
 
   // The retry of a suspicious sweep: coarse alignments from several starts, the best (lowest cost)
@@ -111,8 +127,9 @@ struct Odometry::Impl {
   // is smeared by the turn itself), the refined one with the motion of the best coarse result.
   // Accepted when healthy, when it lands where the first attempt did (two resolutions, two starts),
   // or when its only complaint is the jump from the guess.
-  RetryResult retry(const OdometryFrame& f, const PointCloud& body, double t, double t_sweep, double dt,
-                    const RotationPrior& prior, const std::optional<Eigen::Matrix3d>& R_imu) const {
+  RetryResult retry(const OdometryFrame& f, const std::vector<Eigen::Vector3d>& f_deskewed, const PointCloud& body,
+                    double t, double t_sweep, double dt, const RotationPrior& prior,
+                    const std::optional<Eigen::Matrix3d>& R_imu) const {
     constexpr double kTurnStepDeg = 25.0;
     std::vector<Eigen::Isometry3d> starts = {f.T_guess, T_prev};
     for (double k : {1.0, -1.0, 2.0, -2.0}) {
@@ -120,22 +137,22 @@ struct Odometry::Impl {
       T.linear() = T.linear() * Eigen::AngleAxisd(k * kTurnStepDeg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).matrix();
       starts.push_back(T);
     }
-    const bool redeskew = setup.use_deskew && body.has_time();
+    const bool redeskew = deskews(body);
     std::vector<RegistrationResult> coarse;
     size_t best = 0;
-    PointCloud scratch;
+    std::vector<Eigen::Vector3d> scratch;
     for (size_t i = 0; i < starts.size(); ++i) {
       const std::vector<Eigen::Vector3d> pts =
-          i > 0 && redeskew ? prepare(body, t, t_sweep, T_prev.inverse() * starts[i], dt, &scratch) : f.points_body;
+          i > 0 && redeskew ? prepare(body, t, t_sweep, T_prev.inverse() * starts[i], dt, scratch) : f.points_body;
       coarse.push_back(map.align(pts, starts[i], prior, true));
       if (coarse[i].num_correspondences > 0 && coarse[i].score < coarse[best].score) best = i;
     }
     RetryResult out;
     if (redeskew) {
-      out.points_body = prepare(body, t, t_sweep, T_prev.inverse() * coarse[best].T_target_source, dt, &out.deskewed_body);
+      out.points_body = prepare(body, t, t_sweep, T_prev.inverse() * coarse[best].T_target_source, dt, out.deskewed);
     } else {
       out.points_body = f.points_body;
-      out.deskewed_body = f.deskewed_body;
+      out.deskewed = f_deskewed;
     }
     out.fine = map.align(out.points_body, coarse[best].T_target_source, prior, false);
     const Eigen::Isometry3d& T = out.fine.T_target_source;
@@ -164,7 +181,7 @@ struct Odometry::Impl {
       out.fine = f.reg;
       out.flags = f.flags;
       out.points_body = f.points_body;
-      out.deskewed_body = f.deskewed_body;
+      out.deskewed = f_deskewed;
     }
     return out;
   }
@@ -186,17 +203,24 @@ Odometry::~Odometry() = default;
 size_t Odometry::map_voxels() const { return impl_->map.size(); }
 size_t Odometry::map_memory_bytes() const { return impl_->map.memory_bytes(); }
 
-OdometryFrame Odometry::process(double t, double t_sweep, const PointCloud& body) {
+OdometryFrame Odometry::process(double t, double t_sweep, PointCloud body) {
   Impl& m = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
   OdometryFrame f;
+  std::vector<Eigen::Vector3d> deskewed;  // the accepted attempt's deskewed positions
+  // The body cloud with the deskewed positions becomes the frame's deskewed_body (no copy).
+  const auto finish = [&] {
+    if (!deskewed.empty()) body.xyz = std::move(deskewed);
+    f.deskewed_body = std::move(body);
+    f.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
   if (!m.started) {
     // The first sweep defines the map frame; the IMU's heading is tied to it (world <- ground).
     f.first = true;
     f.T_world_body = f.T_guess = m.setup.T_world_body0;
     if (m.imu())
       m.R_world_ground = f.T_world_body.linear() * m.setup.imu->q_ground_body(t).toRotationMatrix().transpose();
-    f.points_body = m.prepare(body, t, t_sweep, Eigen::Isometry3d::Identity(), 0.0, &f.deskewed_body);
+    f.points_body = m.prepare(body, t, t_sweep, Eigen::Isometry3d::Identity(), 0.0, deskewed);
     m.map.add(f.points_body, f.T_world_body);
     if (m.setup.use_deskew && body.has_time() && m.setup.config.mode == "scan-to-map") {
       m.first_body = body;
@@ -206,7 +230,7 @@ OdometryFrame Odometry::process(double t, double t_sweep, const PointCloud& body
     m.started = true;
     m.T_prev = f.T_world_body;
     m.t_prev = t;
-    f.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    finish();
     return f;
   }
   const double dt = t - m.t_prev;
@@ -217,27 +241,27 @@ OdometryFrame Odometry::process(double t, double t_sweep, const PointCloud& body
   f.T_guess = m.T_prev * motion;
   const RotationPrior prior = m.rotation_prior(t);
 
-  f.points_body = m.prepare(body, t, t_sweep, motion, dt, &f.deskewed_body);
+  f.points_body = m.prepare(body, t, t_sweep, motion, dt, deskewed);
   f.reg = m.map.align(f.points_body, f.T_guess, prior, false);
   // Optional re-deskew with the registered sweep-to-sweep motion, then re-register once more.
   for (int it = 0; it < m.setup.config.deskew_iterations && m.setup.use_deskew; ++it) {
     const Eigen::Isometry3d motion_est = m.T_prev.inverse() * f.reg.T_target_source;
-    f.points_body = m.prepare(body, t, t_sweep, motion_est, dt, &f.deskewed_body);
+    f.points_body = m.prepare(body, t, t_sweep, motion_est, dt, deskewed);
     f.reg = m.map.align(f.points_body, f.reg.T_target_source, prior, false);
   }
   if (m.first_body) {
-    m.redeskew_first(f, body, t, t_sweep, dt, prior);
+    m.redeskew_first(f, body, t, t_sweep, dt, prior, deskewed);
     m.first_body.reset();
   }
   HealthInput h{&f.reg, f.T_guess, f.reg.T_target_source, m.T_prev, R_imu, m.score_reference()};
   f.flags = judge_registration(h, m.setup.config);
   f.T_world_body = f.reg.T_target_source;
   if (needs_retry(f.flags)) {
-    Impl::RetryResult retry = m.retry(f, body, t, t_sweep, dt, prior, R_imu);
+    Impl::RetryResult retry = m.retry(f, deskewed, body, t, t_sweep, dt, prior, R_imu);
     if (retry.accepted) {
       f.reg = retry.fine;
       f.points_body = std::move(retry.points_body);
-      f.deskewed_body = std::move(retry.deskewed_body);
+      deskewed = std::move(retry.deskewed);
       f.T_world_body = retry.fine.T_target_source;
       f.flags = retry.flags;
       f.flags.push_back("recovered");
@@ -255,7 +279,7 @@ OdometryFrame Odometry::process(double t, double t_sweep, const PointCloud& body
   m.dt_last = dt;
   m.T_prev = f.T_world_body;
   m.t_prev = t;
-  f.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  finish();
   return f;
 }
 

@@ -232,7 +232,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       to_backend(std::move(item));
       continue;
     }
-    OdometryFrame f = odometry->process(t_ref, sweep.t_sweep, body);
+    OdometryFrame f = odometry->process(t_ref, sweep.t_sweep, std::move(sweep.body));  // body: not used below
     fr.has_pose = true;
     fr.T_world_body = f.T_world_body;
     fr.ms = f.ms;

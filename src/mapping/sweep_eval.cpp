@@ -17,7 +17,8 @@ SweepEvaluator::SweepEvaluator(const RunConfig& c, int num_threads)
       prev_(kCellM) {}
 
 void SweepEvaluator::evaluate(const OdometryFrame& f, FrameRecord& rec) {
-  std::vector<Eigen::Vector3d> aligned(f.points_body.size());
+  std::vector<Eigen::Vector3d>& aligned = aligned_;
+  aligned.resize(f.points_body.size());
   for (size_t i = 0; i < aligned.size(); ++i) aligned[i] = f.T_world_body * f.points_body[i];
   const double dmax = config_.eval_max_correspondence_m;
   const double cap2 = config_.eval_radius_m * config_.eval_radius_m;
@@ -34,14 +35,14 @@ void SweepEvaluator::evaluate(const OdometryFrame& f, FrameRecord& rec) {
     rec.fitness = s.fitness;
   }
   if (!f.added_to_map) return;  // a rejected sweep is no fixed cloud for the next ones
-  // Only the positions: the fixed clouds keep no attributes (no copy and no averaging of them).
-  PointCloud raw_world;
-  raw_world.xyz = f.deskewed_body.xyz;
-  transform_in_place(raw_world, f.T_world_body);
-  const std::vector<Eigen::Vector3d> world = voxel_downsample(raw_world, config_.eval_voxel_m, threads_).xyz;
-  prev_ = detail::NnGrid(kCellM);
-  prev_.add(world);
-  if (to_map_) map_.add(world);
+  // Only the positions: the fixed clouds keep no attributes (no copy and no averaging of them);
+  // the buffers and the previous sweep's grid cells are reused sweep after sweep.
+  raw_world_.xyz.assign(f.deskewed_body.xyz.begin(), f.deskewed_body.xyz.end());
+  transform_in_place(raw_world_, f.T_world_body);
+  voxel_downsample_xyz(raw_world_.xyz, config_.eval_voxel_m, world_);
+  prev_.clear();
+  prev_.add(world_);
+  if (to_map_) map_.add(world_);
 }
 
 }  // namespace wearmap

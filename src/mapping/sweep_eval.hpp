@@ -33,6 +33,9 @@ class SweepEvaluator {
   bool to_map_;
   detail::NnGrid map_;   // scan-to-map fixed cloud
   detail::NnGrid prev_;  // the previous accepted sweep
+  // Working buffers, reused sweep after sweep (no page faults on fresh memory per sweep).
+  std::vector<Eigen::Vector3d> aligned_, world_;
+  PointCloud raw_world_;
 };
 
 }  // namespace wearmap

@@ -9,14 +9,19 @@
 
 namespace wearmap {
 
-void deskew_in_place(PointCloud& cloud, const SweepMotion& T_start_sensor, int samples) {
-  if (!cloud.has_time() || cloud.empty()) return;
+namespace {
+
+// out[k] = T(time_k) * in[k] with T sampled at `samples` instants over the times' span (the nearest
+// sample per point). out may alias in.
+void deskew_into(const PointCloud& cloud, const SweepMotion& T_start_sensor, int samples, Eigen::Vector3d* out) {
   const auto [lo_it, hi_it] = std::minmax_element(cloud.time.begin(), cloud.time.end());
   const double t0 = *lo_it, t1 = *hi_it;
   const int n = std::max(2, samples);
   const double step = (t1 - t0) / (n - 1);
-  std::vector<Eigen::Matrix3d> R(n);
-  std::vector<Eigen::Vector3d> p(n);
+  thread_local std::vector<Eigen::Matrix3d> R;  // reused: a sweep is deskewed several times a second
+  thread_local std::vector<Eigen::Vector3d> p;
+  R.resize(n);
+  p.resize(n);
   for (int i = 0; i < n; ++i) {
     const Eigen::Isometry3d T = T_start_sensor(t0 + step * i);
     R[i] = T.linear();
@@ -27,8 +32,25 @@ void deskew_in_place(PointCloud& cloud, const SweepMotion& T_start_sensor, int s
     // The nearest sample (round_half_away: no libm call, once per point); NaN -> sample 0.
     const double r = round_half_away((cloud.time[k] - t0) * inv_step);
     const int i = r >= 0.0 ? (r < n - 1 ? static_cast<int>(r) : n - 1) : 0;
-    cloud.xyz[k] = R[i] * cloud.xyz[k] + p[i];
+    out[k] = R[i] * cloud.xyz[k] + p[i];
   }
+}
+
+}  // namespace
+
+void deskew_in_place(PointCloud& cloud, const SweepMotion& T_start_sensor, int samples) {
+  if (!cloud.has_time() || cloud.empty()) return;
+  deskew_into(cloud, T_start_sensor, samples, cloud.xyz.data());
+}
+
+void deskew_positions(const PointCloud& cloud, const SweepMotion& T_start_sensor, std::vector<Eigen::Vector3d>& out,
+                      int samples) {
+  out.resize(cloud.size());
+  if (!cloud.has_time() || cloud.empty()) {
+    std::copy(cloud.xyz.begin(), cloud.xyz.end(), out.begin());
+    return;
+  }
+  deskew_into(cloud, T_start_sensor, samples, out.data());
 }
 
 PointCloud deskew(const PointCloud& cloud, const SweepMotion& T_start_sensor, int samples) {

@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <utility>
 
 #include "wearmap/core/error.hpp"
@@ -38,10 +39,17 @@ void run_in_arena(int num_threads, F&& f) {
   arena.execute(f);
 }
 
+// std::floor as an integer without the libm call (without SSE4.1 it is a PLT call, three per
+// point): exact for |x| < 2^62, where the truncation is exact; beyond, std::floor (callers have
+// rejected coordinates that large).
+inline int64_t floor_i64(double x) {
+  if (!(std::abs(x) < 4e18)) return static_cast<int64_t>(std::floor(x));
+  const int64_t i = static_cast<int64_t>(x);
+  return i - (static_cast<double>(i) > x);
+}
+
 Voxel voxel_of(const Eigen::Vector3d& p, double inv_voxel) {
-  Voxel v;
-  for (int a = 0; a < 3; ++a) v[a] = static_cast<int64_t>(std::floor(p[a] * inv_voxel));
-  return v;
+  return {floor_i64(p.x() * inv_voxel), floor_i64(p.y() * inv_voxel), floor_i64(p.z() * inv_voxel)};
 }
 
 // Stable LSD radix sort of the entries by key, 11-bit digits: equal keys keep their (index)
@@ -72,41 +80,46 @@ int bit_width(int64_t range) { return range <= 0 ? 0 : 64 - __builtin_clzll(stat
 // second, and fresh buffers of this size come from (and go back to) the kernel each time, so
 // every call paid its first-touch page faults again (more than the sort itself).
 struct Scratch {
-  std::vector<Voxel> vox;     // voxel of each finite point, in index order
-  std::vector<size_t> finite;
+  std::vector<size_t> finite;  // the finite points' indices (filled only when some are not)
   std::vector<Entry> entries, tmp;
   std::vector<size_t> run_begin;
-  void clear() {
-    vox.clear(), finite.clear(), entries.clear(), tmp.clear(), run_begin.clear();
-  }
+  void clear() { finite.clear(), entries.clear(), tmp.clear(), run_begin.clear(); }
   void release_if_large() {  // a one-off huge cloud does not pin its memory for the thread's life
-    if (vox.capacity() > (size_t{1} << 21)) *this = Scratch{};
+    if (entries.capacity() > (size_t{1} << 21)) *this = Scratch{};
   }
 };
 
 // s.entries sorted by (voxel, index) for the finite points.
-void sorted_entries(const PointCloud& cloud, double voxel_m, int num_threads, Scratch& s) {
+void sorted_entries(const std::vector<Eigen::Vector3d>& xyz, double voxel_m, int num_threads, Scratch& s) {
   const double inv = 1.0 / voxel_m;
-  std::vector<Voxel>& vox = s.vox;
-  std::vector<size_t>& finite = s.finite;
-  vox.reserve(cloud.size());
-  finite.reserve(cloud.size());
-  Voxel lo{INT64_MAX, INT64_MAX, INT64_MAX}, hi{INT64_MIN, INT64_MIN, INT64_MIN};
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    const Eigen::Vector3d& p = cloud.xyz[i];
+  // Pass 1: finiteness, the range check and the extent. The voxel of the smallest coordinate is the
+  // smallest voxel (floor(x * inv) is monotonic in x), so no voxel is computed here.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d lo_p(kInf, kInf, kInf), hi_p(-kInf, -kInf, -kInf);
+  size_t n_finite = 0;
+  for (size_t i = 0; i < xyz.size(); ++i) {
+    const Eigen::Vector3d& p = xyz[i];
     if (!p.allFinite()) continue;
     if ((p.cwiseAbs() * inv).maxCoeff() > 1e18)
       throw usage_error("voxel_downsample", "point " + std::to_string(i) +
                                                 " is too far from the origin for voxel size " +
                                                 std::to_string(voxel_m) + " m");
-    finite.push_back(i);
-    const Voxel v = voxel_of(p, inv);
-    vox.push_back(v);
-    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
+    ++n_finite;
+    lo_p = lo_p.cwiseMin(p);
+    hi_p = hi_p.cwiseMax(p);
   }
+  std::vector<size_t>& finite = s.finite;
+  const bool all_finite = n_finite == xyz.size();
+  if (!all_finite) {
+    finite.reserve(n_finite);
+    for (size_t i = 0; i < xyz.size(); ++i)
+      if (xyz[i].allFinite()) finite.push_back(i);
+  }
+  const auto index = [&](size_t j) { return all_finite ? j : finite[j]; };
   std::vector<Entry>& entries = s.entries;
-  entries.resize(finite.size());
-  if (finite.empty()) return;
+  entries.resize(n_finite);
+  if (n_finite == 0) return;
+  const Voxel lo = voxel_of(lo_p, inv), hi = voxel_of(hi_p, inv);
   bool fits = true;
   for (int a = 0; a < 3; ++a) fits = fits && hi[a] - lo[a] < kAxisRange;
   if (fits) {
@@ -114,18 +127,19 @@ void sorted_entries(const PointCloud& cloud, double voxel_m, int num_threads, Sc
     // the voxel triples), then radix-sorted: O(n), no comparisons (a comparison sort of the
     // 16-byte entries was ~10% of a whole `wearmap run`).
     const int bz = bit_width(hi[2] - lo[2]), by = bit_width(hi[1] - lo[1]), bx = bit_width(hi[0] - lo[0]);
-    for (size_t j = 0; j < finite.size(); ++j) {
-      const Voxel& v = vox[j];
+    for (size_t j = 0; j < n_finite; ++j) {
+      const size_t i = index(j);
+      const Voxel v = voxel_of(xyz[i], inv);
       const uint64_t key = (uint64_t(v[0] - lo[0]) << (by + bz)) | (uint64_t(v[1] - lo[1]) << bz) | uint64_t(v[2] - lo[2]);
-      entries[j] = {key, finite[j]};
+      entries[j] = {key, i};
     }
     radix_sort(entries, s.tmp, bx + by + bz);
     return;
   }
   // Fallback for extents beyond 2^21 voxels per axis: sort by the full voxel coordinates, which
   // gives the same (lexicographic) order as the packed keys would.
-  std::vector<std::pair<Voxel, size_t>> full(finite.size());
-  for (size_t j = 0; j < finite.size(); ++j) full[j] = {vox[j], finite[j]};
+  std::vector<std::pair<Voxel, size_t>> full(n_finite);
+  for (size_t j = 0; j < n_finite; ++j) full[j] = {voxel_of(xyz[index(j)], inv), index(j)};
   run_in_arena(num_threads, [&] { tbb::parallel_sort(full.begin(), full.end()); });
   uint64_t rank = 0;
   for (size_t j = 0; j < full.size(); ++j) {
@@ -134,21 +148,31 @@ void sorted_entries(const PointCloud& cloud, double voxel_m, int num_threads, Sc
   }
 }
 
+// The start of each voxel's run in s.entries, plus the end.
+void find_runs(Scratch& s) {
+  const std::vector<Entry>& entries = s.entries;
+  for (size_t j = 0; j < entries.size(); ++j)
+    if (j == 0 || entries[j].key != entries[j - 1].key) s.run_begin.push_back(j);
+  s.run_begin.push_back(entries.size());
+}
+
+void check_voxel(double voxel_m) {
+  if (!(voxel_m > 0.0) || !std::isfinite(voxel_m))
+    throw usage_error("voxel_downsample", "voxel size must be > 0 m, got " + std::to_string(voxel_m));
+}
+
 }  // namespace
 
 PointCloud voxel_downsample(const PointCloud& cloud, double voxel_m, int num_threads) {
-  if (!(voxel_m > 0.0) || !std::isfinite(voxel_m))
-    throw usage_error("voxel_downsample", "voxel size must be > 0 m, got " + std::to_string(voxel_m));
+  check_voxel(voxel_m);
   cloud.check_consistent();
   thread_local Scratch scratch;
   scratch.clear();
-  sorted_entries(cloud, voxel_m, num_threads, scratch);
+  sorted_entries(cloud.xyz, voxel_m, num_threads, scratch);
+  find_runs(scratch);
   const std::vector<Entry>& entries = scratch.entries;
-  std::vector<size_t>& run_begin = scratch.run_begin;  // start of each voxel's run in entries, plus the end
-  for (size_t j = 0; j < entries.size(); ++j)
-    if (j == 0 || entries[j].key != entries[j - 1].key) run_begin.push_back(j);
-  const size_t m = run_begin.size();
-  run_begin.push_back(entries.size());
+  const std::vector<size_t>& run_begin = scratch.run_begin;
+  const size_t m = run_begin.size() - 1;
 
   PointCloud out;
   out.xyz.resize(m);
@@ -191,6 +215,25 @@ PointCloud voxel_downsample(const PointCloud& cloud, double voxel_m, int num_thr
   }
   scratch.release_if_large();
   return out;
+}
+
+void voxel_downsample_xyz(const std::vector<Eigen::Vector3d>& xyz, double voxel_m, std::vector<Eigen::Vector3d>& out) {
+  check_voxel(voxel_m);
+  thread_local Scratch scratch;
+  scratch.clear();
+  sorted_entries(xyz, voxel_m, 1, scratch);
+  find_runs(scratch);
+  const std::vector<Entry>& entries = scratch.entries;
+  const std::vector<size_t>& run_begin = scratch.run_begin;
+  const size_t m = run_begin.size() - 1;
+  out.resize(m);
+  for (size_t r = 0; r < m; ++r) {  // the same sums, in the same order, as voxel_downsample's
+    const size_t b = run_begin[r], e = run_begin[r + 1];
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (size_t j = b; j < e; ++j) sum += xyz[entries[j].index];
+    out[r] = sum / static_cast<double>(e - b);
+  }
+  scratch.release_if_large();
 }
 
 }  // namespace wearmap

@@ -101,6 +101,34 @@ TEST(Deskew, ConstantVelocityRecoversStaticScene) {
   EXPECT_GT(max_skew, 0.1) << "the test scene must actually be skewed";
 }
 
+// The positions-only deskew (what the odometry uses, into a reused buffer) is bit for bit the xyz
+// of deskew(), and copies the positions when the cloud has no times.
+TEST(Deskew, PositionsOnlyIsBitIdenticalToDeskew) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-15.0, 15.0), ut(0.0, 0.1);
+  Eigen::Matrix<double, 6, 1> xi;
+  xi << 0.01, -0.02, 0.3, 0.15, 0.02, 0.01;
+  const SweepMotion motion = constant_velocity_motion(se3_exp(xi), 0.1);
+  std::vector<Eigen::Vector3d> out(5, Eigen::Vector3d(7, 7, 7));
+  for (int n : {3000, 200}) {  // the second, smaller cloud reuses the buffer
+    PointCloud c;
+    for (int i = 0; i < n; ++i) {
+      c.xyz.push_back(Eigen::Vector3d(u(rng), u(rng), u(rng) * 0.3));
+      c.time.push_back(ut(rng));
+      c.intensity.push_back(static_cast<float>(i % 256));
+    }
+    deskew_positions(c, motion, out);
+    const PointCloud ref = deskew(c, motion);
+    ASSERT_EQ(out.size(), ref.size());
+    for (size_t i = 0; i < out.size(); ++i) ASSERT_EQ(out[i], ref.xyz[i]) << i;
+    EXPECT_NE(out[0], c.xyz[0]) << "the motion must move the points";
+  }
+  PointCloud no_time;
+  no_time.xyz = {Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(4, 5, 6)};
+  deskew_positions(no_time, motion, out);
+  EXPECT_EQ(out, no_time.xyz);
+}
+
 TEST(Deskew, WithoutTimesReturnsCloudUnchanged) {
   PointCloud c;
   c.xyz = {Eigen::Vector3d(1, 2, 3)};

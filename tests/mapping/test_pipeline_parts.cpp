@@ -69,6 +69,37 @@ TEST(NnGrid, NearestMatchesBruteForceNearAndFar) {
   EXPECT_TRUE(std::isinf(detail::NnGrid(0.25).nearest_sq(offset)));
 }
 
+// A cleared and refilled grid (what the evaluation does with the previous sweep every sweep, its
+// cells' memory reused) answers exactly like a fresh grid of the same points, bit for bit, near and
+// beyond the ring search; cleared, it is empty.
+TEST(NnGrid, ClearedAndRefilledEqualsFresh) {
+  std::mt19937 rng(12);
+  const Eigen::Vector3d offset(400000.0, 4500000.0, 80.0);
+  detail::NnGrid reused(0.25, 0.05);
+  reused.add(room(rng, 15000, offset + Eigen::Vector3d(3.0, -2.0, 0.5)));  // a different first sweep
+  reused.clear();
+  EXPECT_TRUE(reused.empty());
+  EXPECT_TRUE(std::isinf(reused.nearest_sq(offset)));
+  const std::vector<Eigen::Vector3d> pts = room(rng, 12000, offset);
+  reused.add(pts);
+  detail::NnGrid fresh(0.25, 0.05);
+  fresh.add(pts);
+  ASSERT_EQ(reused.size(), fresh.size());
+  std::uniform_real_distribution<double> u(-6.0, 16.0);
+  for (int i = 0; i < 400; ++i) {
+    const Eigen::Vector3d q = offset + Eigen::Vector3d(u(rng), u(rng) * 0.7, u(rng) * 0.4);
+    ASSERT_EQ(reused.nearest_sq(q), fresh.nearest_sq(q)) << "query " << i;
+  }
+  detail::NnGrid plain(0.25);  // without deduplication: against brute force after a clear
+  plain.add(room(rng, 5000, offset - Eigen::Vector3d(7.0, 1.0, 0.0)));
+  plain.clear();
+  plain.add(pts);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d q = offset + Eigen::Vector3d(u(rng), u(rng) * 0.7, u(rng) * 0.4);
+    EXPECT_NEAR(std::sqrt(plain.nearest_sq(q)), std::sqrt(brute_nearest_sq(pts, q)), 1e-6) << "query " << i;
+  }
+}
+
 // Deduplication keeps the first point of each voxel (what the kd-tree evaluation's NearPointMap kept).
 TEST(NnGrid, DedupKeepsFirstPointPerVoxel) {
   detail::NnGrid grid(0.25, 0.05);

@@ -137,3 +137,47 @@ TEST(VoxelGrid, InconsistentAttributesRejected) {
   c.intensity.pop_back();
   EXPECT_THROW(voxel_downsample(c, 0.1, 1), Error);
 }
+
+// The positions-only variant the odometry and the evaluation use: the same centroids, in the same
+// order, bit for bit (so the trajectory does not move), with its output buffer reused across calls
+// of different sizes, non-finite points, negative and georeferenced coordinates, points exactly on
+// voxel faces, and the huge-extent fallback.
+TEST(VoxelGrid, PositionsOnlyVariantIsBitIdentical) {
+  std::vector<PointCloud> clouds = {random_cloud(30000, 20.0, 11), random_cloud(4000, 3.0, 12),
+                                    random_cloud(5000, 20.0, 13, {500000.0, 5400000.0, 300.0}),
+                                    random_cloud(3000, 30000.0, 14)};
+  PointCloud faces;  // on the faces of 0.2 m / 0.05 m voxels, both signs
+  for (int i = -40; i <= 40; ++i) faces.xyz.push_back(Eigen::Vector3d(0.2 * i, -0.05 * i, 0.1 * (i % 7)));
+  clouds.push_back(faces);
+  clouds[1].xyz[17] = Eigen::Vector3d(NAN, 0.0, 0.0);
+  clouds[1].xyz[18] = Eigen::Vector3d(0.0, 0.0, -INFINITY);
+  std::vector<Eigen::Vector3d> out = {Eigen::Vector3d(9, 9, 9)};  // stale content must not survive
+  for (const PointCloud& c : clouds)
+    for (double v : {0.2, 0.05, 0.01}) {
+      voxel_downsample_xyz(c.xyz, v, out);
+      const PointCloud ref = voxel_downsample(c, v, 1);
+      ASSERT_EQ(out.size(), ref.size()) << "voxel " << v;
+      for (size_t i = 0; i < out.size(); ++i) ASSERT_EQ(out[i], ref.xyz[i]) << "voxel " << v << " centroid " << i;
+    }
+  voxel_downsample_xyz({}, 0.1, out);
+  EXPECT_TRUE(out.empty());
+  EXPECT_THROW(voxel_downsample_xyz(clouds[0].xyz, 0.0, out), Error);
+}
+
+// Voxel indices from the library's floor (no libm call) agree with std::floor on faces and
+// just off them: every point of a voxel face lands in the voxel above it, as floor() says.
+TEST(VoxelGrid, FaceAndNearFacePointsFollowStdFloor) {
+  PointCloud c;
+  for (int i = -50; i <= 50; ++i)
+    for (double eps : {0.0, 1e-12, -1e-12}) c.xyz.push_back(Eigen::Vector3d(i * 0.25 + eps, 0.0, 0.0));
+  const PointCloud out = voxel_downsample(c, 0.25, 1);
+  std::map<int64_t, std::pair<double, int>> ref;  // voxel -> (sum x, n), std::floor of x * (1 / 0.25)
+  for (const auto& p : c.xyz) {
+    auto& e = ref[static_cast<int64_t>(std::floor(p.x() * (1.0 / 0.25)))];
+    e.first += p.x();
+    ++e.second;
+  }
+  ASSERT_EQ(out.size(), ref.size());
+  size_t r = 0;
+  for (const auto& [k, e] : ref) EXPECT_EQ(out.xyz[r++].x(), e.first / e.second) << "voxel " << k;
+}

@@ -46,7 +46,8 @@ class Odometry {
   ~Odometry();
   // t_ref_s: the sweep's reference time (its middle when points carry times); t_sweep_s: its first
   // point; body: prepared sweep, per-point times relative to t_sweep_s. The pose is at t_ref_s.
-  OdometryFrame process(double t_ref_s, double t_sweep_s, const PointCloud& body);
+  // The body cloud is taken (moved in by the pipeline): it becomes the frame's deskewed_body.
+  OdometryFrame process(double t_ref_s, double t_sweep_s, PointCloud body);
   size_t map_voxels() const;      // NDT voxels (scan-to-map) or ICP map points
   size_t map_memory_bytes() const;
 

@@ -4,6 +4,7 @@
 // sensor frame at the sweep's first point: p_start = T_start_sensor(time_i) * p_i.
 #include <Eigen/Geometry>
 #include <functional>
+#include <vector>
 
 #include "wearmap/core/point_cloud.hpp"
 
@@ -17,6 +18,10 @@ using SweepMotion = std::function<Eigen::Isometry3d(double t_s)>;
 // 0.9 mm at 10 m range turning 100 deg/s). Needs cloud.time; without times the cloud is unchanged.
 PointCloud deskew(const PointCloud& cloud, const SweepMotion& T_start_sensor, int samples = 1024);
 void deskew_in_place(PointCloud& cloud, const SweepMotion& T_start_sensor, int samples = 1024);
+// The deskewed positions only, into `out` (resized; its memory reused): bit for bit the xyz of
+// deskew(cloud, T_start_sensor, samples), without copying the attributes.
+void deskew_positions(const PointCloud& cloud, const SweepMotion& T_start_sensor, std::vector<Eigen::Vector3d>& out,
+                      int samples = 1024);
 
 // Constant velocity: the sensor moves by T_start_end over sweep_duration_s; the pose at t is
 // exp(t / duration * log(T_start_end)) (screw interpolation).

@@ -1,6 +1,7 @@
 #pragma once
 // Per-sweep filters: voxel-grid downsampling, range / box crops, rigid transforms.
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "wearmap/core/point_cloud.hpp"
 
@@ -12,6 +13,10 @@ namespace wearmap {
 // The output order is deterministic (sorted by voxel x, then y, then z; independent of num_threads).
 // Non-finite points are ignored. voxel_m <= 0 -> usage_error. num_threads <= 0 = all cores.
 PointCloud voxel_downsample(const PointCloud& cloud, double voxel_m, int num_threads = 1);
+// Positions only, into `out` (its memory reused call after call): the same centroids in the same
+// order as voxel_downsample(cloud, voxel_m).xyz, bit for bit, without the attributes (the
+// registration and the evaluation use only the positions). Serial.
+void voxel_downsample_xyz(const std::vector<Eigen::Vector3d>& xyz, double voxel_m, std::vector<Eigen::Vector3d>& out);
 
 // Keeps points whose distance from the origin is in [min_m, max_m]; needs 0 <= min_m <= max_m.
 PointCloud crop_range(const PointCloud& cloud, double min_m, double max_m);
