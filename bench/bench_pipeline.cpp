@@ -8,6 +8,8 @@
 //  - BM_VoxelDownsample_*: one sweep's centroids at the registration (0.2 m) and evaluation (5 cm)
 //    voxels, as the odometry and the evaluation compute them several times per sweep: the radix
 //    sort of compact keys vs the comparison sort of (key, index) it replaced (kept here only);
+//  - BM_Prepare_*: the odometry's deskew + 0.2 m centroids of a sweep, positions only into reused
+//    buffers vs the whole-cloud deskew() + voxel_downsample() it replaced;
 //  - BM_Pipeline: `run_pipeline` end to end (reading, preparing, deskewing, NDT scan-to-map with
 //    IMU, evaluation, both LiDARs into the 2 cm map; outputs are not written) with 1 and 2 threads.
 // Sweeps are those of a simulated walk placed at their ground-truth pose (the mapping input of a
@@ -27,6 +29,8 @@
 #include "wearmap/mapping/pipeline.hpp"
 #include "wearmap/mapping/sweep_prep.hpp"
 #include "wearmap/mapping/voxel_map.hpp"
+#include "wearmap/core/pose.hpp"
+#include "wearmap/preprocess/deskew.hpp"
 #include "wearmap/preprocess/filters.hpp"
 #include "wearmap/preprocess/kdtree.hpp"
 #include "wearmap/sim/simulator.hpp"
@@ -208,6 +212,51 @@ void downsample(benchmark::State& state) {
                                                          benchmark::Counter::kInvert);
 }
 
+// The odometry's preparation of one sweep (deskew with a constant-velocity motion, 1024 samples,
+// then the 0.2 m centroids it registers), positions only into reused buffers (deskew_positions +
+// voxel_downsample_xyz: what the odometry does since session 4) vs the whole-cloud path it replaced
+// (deskew() copying the cloud, voxel_downsample() averaging every attribute). Same centroids.
+template <bool kPositions>
+void prepare(benchmark::State& state) {
+  const auto& sweeps = world_sweeps(kSweeps);
+  std::vector<PointCloud> clouds;
+  for (size_t k = 0; k < kSweeps; ++k) {  // the primary LiDAR
+    PointCloud c;
+    c.xyz = sweeps[k].xyz;
+    c.intensity = sweeps[k].intensity;
+    c.time = sweeps[k].time;
+    const double t0 = c.time.front();
+    for (double& t : c.time) t -= t0;
+    clouds.push_back(std::move(c));
+  }
+  Eigen::Matrix<double, 6, 1> xi;
+  xi << 0.0, 0.0, 0.05, 0.14, 0.01, 0.0;  // 0.14 m and 2.9 deg over the sweep
+  const SweepMotion motion = constant_velocity_motion(se3_exp(xi), 0.1);
+  std::vector<Eigen::Vector3d> deskewed, points;
+  double checksum = 0.0;
+  for (auto _ : state) {
+    checksum = 0.0;
+    for (const PointCloud& c : clouds) {
+      if constexpr (kPositions) {
+        deskew_positions(c, motion, deskewed);
+        voxel_downsample_xyz(deskewed, 0.2, points);
+      } else {
+        const PointCloud d = deskew(c, motion);
+        points = voxel_downsample(d, 0.2, 1).xyz;
+      }
+      checksum += points.back().x() + static_cast<double>(points.size());
+    }
+    benchmark::DoNotOptimize(checksum);
+  }
+  state.counters["checksum"] = checksum;  // must agree between the two
+  state.counters["s_per_sweep"] = benchmark::Counter(static_cast<double>(kSweeps),
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+
+void BM_Prepare_PositionsOnly(benchmark::State& state) { prepare<true>(state); }
+void BM_Prepare_WholeCloudBaseline(benchmark::State& state) { prepare<false>(state); }
+
 void BM_VoxelDownsample_Radix(benchmark::State& state) { downsample<true>(state); }
 void BM_VoxelDownsample_SortBaseline(benchmark::State& state) { downsample<false>(state); }
 
@@ -258,18 +307,26 @@ void BM_Pipeline(benchmark::State& state) {
   const fs::path dir = dataset(static_cast<int>(state.range(0)));
   RunConfig config;
   config.num_threads = static_cast<int>(state.range(1));
-  double ms_per_sweep = 0, rt = 0, rss = 0, reg_ms = 0;
+  double ms_per_sweep = 0, rt = 0, rss = 0, reg_ms = 0, reg_cpu_ms = 0, eval_ms = 0, read_ms = 0, map_ms = 0;
   for (auto _ : state) {
     Recording rec = open_recording(dir);
     const RunResult r = run_pipeline(rec, config);
     ms_per_sweep = 1000.0 * r.stats.wall_s / r.stats.sweeps;
     reg_ms = 1000.0 * r.stats.registration_s / r.stats.sweeps;
+    reg_cpu_ms = 1000.0 * r.stats.registration_cpu_s / r.stats.sweeps;
+    eval_ms = 1000.0 * r.stats.eval_s / r.stats.sweeps;
+    read_ms = 1000.0 * r.stats.read_s / r.stats.sweeps;
+    map_ms = 1000.0 * r.stats.map_s / r.stats.sweeps;
     rt = r.stats.realtime_factor;
     rss = r.stats.peak_rss_mb;
     benchmark::DoNotOptimize(r.map.size());
   }
   state.counters["wall_ms_per_sweep"] = ms_per_sweep;
   state.counters["registration_ms_per_sweep"] = reg_ms;
+  state.counters["registration_cpu_ms_per_sweep"] = reg_cpu_ms;  // the odometry thread's CPU in it
+  state.counters["eval_ms_per_sweep"] = eval_ms;
+  state.counters["read_ms_per_sweep"] = read_ms;
+  state.counters["map_ms_per_sweep"] = map_ms;
   state.counters["realtime_factor"] = rt;
   state.counters["peak_rss_mb"] = rss;  // of the whole process so far (monotonic)
 }
@@ -278,6 +335,8 @@ void BM_Pipeline(benchmark::State& state) {
 
 BENCHMARK(BM_MapBuild_OpenAddressing)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MapBuild_UnorderedMapBaseline)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Prepare_PositionsOnly)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Prepare_WholeCloudBaseline)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VoxelDownsample_Radix)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VoxelDownsample_SortBaseline)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Eval_NnGrid)->Unit(benchmark::kMillisecond);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace wearmap::detail {
@@ -31,8 +32,25 @@ NnGrid::NnGrid(double cell_m, double dedup_voxel_m) : cell_m_(cell_m), dedup_(de
   if (dedup_) voxel_keys_.inv = 1.0 / dedup_voxel_m;
 }
 
+float NnGrid::scan(const Cell& c, const float q[3], float best) {
+  typedef float v4 __attribute__((vector_size(16)));  // GCC / Clang vector extension: SSE on x86-64
+  const v4 qx = {q[0], q[0], q[0], q[0]}, qy = {q[1], q[1], q[1], q[1]}, qz = {q[2], q[2], q[2], q[2]};
+  v4 b = {best, best, best, best};
+  const float* p = c.blocks.data();
+  for (size_t k = 0; k < c.blocks.size(); k += kBlock) {
+    v4 x, y, z;
+    std::memcpy(&x, p + k, sizeof(v4));
+    std::memcpy(&y, p + k + 4, sizeof(v4));
+    std::memcpy(&z, p + k + 8, sizeof(v4));
+    const v4 dx = x - qx, dy = y - qy, dz = z - qz;
+    const v4 d = dx * dx + dy * dy + dz * dz;  // (dx^2 + dy^2) + dz^2: Eigen's squaredNorm, lane by lane
+    b = d < b ? d : b;
+  }
+  return std::min(std::min(b[0], b[1]), std::min(b[2], b[3]));
+}
+
 void NnGrid::clear() {
-  for (size_t s = 0; s < used_; ++s) cells_[s].pts.clear();  // each cell keeps its capacity
+  for (size_t s = 0; s < used_; ++s) cells_[s].blocks.clear(), cells_[s].n = 0;  // each keeps its capacity
   const size_t cells = used_;
   used_ = 0;
   points_ = 0;
@@ -63,15 +81,19 @@ void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
       if (used_ == cells_.size()) cells_.emplace_back();
       cells_[used_++].key = ck;
     }
-    cells_[slot].pts.push_back((p - *cells_keys_.origin).cast<float>());
+    Cell& cell = cells_[slot];
+    const Eigen::Vector3f v = (p - *cells_keys_.origin).cast<float>();
+    if (cell.n % 4 == 0) cell.blocks.resize(cell.blocks.size() + kBlock, kFar);
+    float* b = cell.blocks.data() + cell.blocks.size() - kBlock + cell.n % 4;
+    b[0] = v.x(), b[4] = v.y(), b[8] = v.z();
+    ++cell.n;
     ++points_;
   }
 }
 
-double NnGrid::brute_force_sq(const Eigen::Vector3f& q) const {
+double NnGrid::brute_force_sq(const float q[3]) const {
   float best = std::numeric_limits<float>::infinity();
-  for (size_t s = 0; s < used_; ++s)
-    for (const auto& p : cells_[s].pts) best = std::min(best, (p - q).squaredNorm());
+  for (size_t s = 0; s < used_; ++s) best = scan(cells_[s], q, best);
   return best;
 }
 
@@ -82,7 +104,7 @@ double NnGrid::nearest_sq(const Eigen::Vector3d& query) const {
   const Eigen::Vector3d c(floor_fast(u.x()), floor_fast(u.y()), floor_fast(u.z()));
   const Eigen::Vector3d f = u - c;  // position inside the query's cell, [0, 1)^3
   const int64_t cx = static_cast<int64_t>(c.x()), cy = static_cast<int64_t>(c.y()), cz = static_cast<int64_t>(c.z());
-  const Eigen::Vector3f q = rel.cast<float>();
+  const float q[3] = {static_cast<float>(rel.x()), static_cast<float>(rel.y()), static_cast<float>(rel.z())};
   const double h = cell_m_;
   double margin = 1.0;  // distance (cells) from q to its own cell's faces
   for (int a = 0; a < 3; ++a) margin = std::min({margin, f[a], 1.0 - f[a]});
@@ -97,8 +119,7 @@ double NnGrid::nearest_sq(const Eigen::Vector3d& query) const {
     if (gx * gx + gy * gy + gz * gz >= best) return;  // the whole cell is farther than the best
     const uint32_t s = cells_index_.find(KeyPacker::pack(cx + dx, cy + dy, cz + dz), key_of);
     if (s == SlotTable::kNone) return;
-    float b = static_cast<float>(std::min(best, 1e30));
-    for (const auto& p : cells_[s].pts) b = std::min(b, (p - q).squaredNorm());
+    const float b = scan(cells_[s], q, static_cast<float>(std::min(best, 1e30)));
     best = std::min(best, static_cast<double>(b));
   };
   for (int r = 0; r <= kMaxRings; ++r) {
@@ -107,13 +128,22 @@ double NnGrid::nearest_sq(const Eigen::Vector3d& query) const {
         gap[a][kMaxRings + r] = (r - f[a]) * h;
         gap[a][kMaxRings - r] = (r - 1 + f[a]) * h;  // (-d - 1 + f) at d = -r
       }
-    for (int dz = -r; dz <= r; ++dz)
-      for (int dy = -r; dy <= r; ++dy) {
+    // Per axis, the offsets whose gap alone is below the best: a cell outside that box is farther
+    // than the best (visit() would skip it), so only the ring's cells inside it are looked at.
+    // A query whose nearest point is a few cm away opens 1-3 cells of ring 1 instead of testing 26.
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = -r, hi[a] = r;
+      while (lo[a] < 0 && gap[a][lo[a] + kMaxRings] * gap[a][lo[a] + kMaxRings] >= best) ++lo[a];
+      while (hi[a] > 0 && gap[a][hi[a] + kMaxRings] * gap[a][hi[a] + kMaxRings] >= best) --hi[a];
+    }
+    for (int dz = lo[2]; dz <= hi[2]; ++dz)
+      for (int dy = lo[1]; dy <= hi[1]; ++dy) {
         if (std::abs(dz) == r || std::abs(dy) == r) {
-          for (int dx = -r; dx <= r; ++dx) visit(dx, dy, dz);
+          for (int dx = lo[0]; dx <= hi[0]; ++dx) visit(dx, dy, dz);
         } else {
-          visit(-r, dy, dz);
-          if (r > 0) visit(r, dy, dz);
+          if (lo[0] == -r) visit(-r, dy, dz);
+          if (r > 0 && hi[0] == r) visit(r, dy, dz);
         }
       }
     // Every cell not visited yet is at least this far from q.
@@ -126,7 +156,7 @@ double NnGrid::nearest_sq(const Eigen::Vector3d& query) const {
 size_t NnGrid::memory_bytes() const {
   size_t b = cells_index_.memory_bytes() + voxel_index_.memory_bytes() + voxel_key_of_.capacity() * 8 +
              cells_.capacity() * sizeof(Cell);
-  for (const Cell& c : cells_) b += c.pts.capacity() * sizeof(Eigen::Vector3f);
+  for (const Cell& c : cells_) b += c.blocks.capacity() * sizeof(float);
   return b;
 }
 

@@ -35,11 +35,19 @@ class NnGrid {
   static constexpr int kMaxRings = 8;
 
  private:
+  // A cell's points (float, relative to the origin) in blocks of four, structure of arrays
+  // (x0..x3 y0..y3 z0..z3): a query scans four points per step with 4-wide float arithmetic. The
+  // unused lanes of the last block hold kFar (their distance never wins).
+  static constexpr int kBlock = 12;
+  static constexpr float kFar = 1e18f;
   struct Cell {
     uint64_t key = 0;
-    std::vector<Eigen::Vector3f> pts;  // relative to origin_
+    uint32_t n = 0;
+    std::vector<float> blocks;
   };
-  double brute_force_sq(const Eigen::Vector3f& q) const;
+  // min(best, squared distance from q to each point of c), q relative to the origin.
+  static float scan(const Cell& c, const float q[3], float best);
+  double brute_force_sq(const float q[3]) const;
 
   double cell_m_;
   KeyPacker cells_keys_;

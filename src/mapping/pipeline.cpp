@@ -1,7 +1,9 @@
 // The loop of `wearmap run`: read -> prepare -> odometry -> evaluate -> merge into the output map.
 #include "wearmap/mapping/pipeline.hpp"
 
+#include <pthread.h>
 #include <sys/resource.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -26,6 +28,15 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Names the calling thread (shown by top -H, perf, gdb): "wearmap-read" etc.
+void name_thread(const char* name) { pthread_setname_np(pthread_self(), name); }
 
 double peak_rss_mb() {
   rusage u{};
@@ -127,6 +138,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   } joiner{read_queue, eval_queue, map_queue, reader_thread, eval_thread, map_thread};
   if (threaded)
     reader_thread = std::thread([&] {
+      name_thread("wearmap-read");
       try {
         PreparedSweep s;
         while (reader.next(s))
@@ -159,8 +171,9 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   };
   // A stage thread: its part of every item in order; on an error it closes its queue, so the
   // odometry's next push fails and the error is rethrown there.
-  auto stage = [&](detail::BoundedQueue<Item>& q, std::exception_ptr& error, auto&& work) {
-    return std::thread([&q, &error, work] {
+  auto stage = [&](detail::BoundedQueue<Item>& q, std::exception_ptr& error, const char* name, auto&& work) {
+    return std::thread([&q, &error, name, work] {
+      name_thread(name);
       try {
         while (std::optional<Item> item = q.pop()) work(**item);
       } catch (...) {
@@ -209,8 +222,8 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       backend.emplace(c, use_deskew, threaded ? 1 : c.num_threads);
       if (threaded) {
         RunBackend* b = &*backend;
-        eval_thread = stage(eval_queue, eval_error, [b](BackendItem& item) { b->evaluate(item); });
-        map_thread = stage(map_queue, map_error, [b](BackendItem& item) { b->merge(item); });
+        eval_thread = stage(eval_queue, eval_error, "wearmap-eval", [b](BackendItem& item) { b->evaluate(item); });
+        map_thread = stage(map_queue, map_error, "wearmap-map", [b](BackendItem& item) { b->merge(item); });
       }
     }
     const double t_ref = sweep.t_ref;
@@ -232,7 +245,9 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       to_backend(std::move(item));
       continue;
     }
+    const double cpu0 = thread_cpu_s();
     OdometryFrame f = odometry->process(t_ref, sweep.t_sweep, std::move(sweep.body));  // body: not used below
+    r.stats.registration_cpu_s += thread_cpu_s() - cpu0;
     fr.has_pose = true;
     fr.T_world_body = f.T_world_body;
     fr.ms = f.ms;

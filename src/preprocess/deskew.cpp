@@ -18,8 +18,12 @@ void deskew_into(const PointCloud& cloud, const SweepMotion& T_start_sensor, int
   const double t0 = *lo_it, t1 = *hi_it;
   const int n = std::max(2, samples);
   const double step = (t1 - t0) / (n - 1);
-  thread_local std::vector<Eigen::Matrix3d> R;  // reused: a sweep is deskewed several times a second
-  thread_local std::vector<Eigen::Vector3d> p;
+  // Reused: a sweep is deskewed several times a second. Bound once: every access to a
+  // thread_local in this position-independent code is a __tls_get_addr call (once per point before).
+  thread_local std::vector<Eigen::Matrix3d> R_tls;
+  thread_local std::vector<Eigen::Vector3d> p_tls;
+  std::vector<Eigen::Matrix3d>& R = R_tls;
+  std::vector<Eigen::Vector3d>& p = p_tls;
   R.resize(n);
   p.resize(n);
   for (int i = 0; i < n; ++i) {
@@ -28,11 +32,15 @@ void deskew_into(const PointCloud& cloud, const SweepMotion& T_start_sensor, int
     p[i] = T.translation();
   }
   const double inv_step = step > 0.0 ? 1.0 / step : 0.0;
-  for (size_t k = 0; k < cloud.size(); ++k) {
+  const Eigen::Matrix3d* Rs = R.data();
+  const Eigen::Vector3d* ps = p.data();
+  const double* time = cloud.time.data();
+  const Eigen::Vector3d* xyz = cloud.xyz.data();
+  for (size_t k = 0, size = cloud.size(); k < size; ++k) {
     // The nearest sample (round_half_away: no libm call, once per point); NaN -> sample 0.
-    const double r = round_half_away((cloud.time[k] - t0) * inv_step);
+    const double r = round_half_away((time[k] - t0) * inv_step);
     const int i = r >= 0.0 ? (r < n - 1 ? static_cast<int>(r) : n - 1) : 0;
-    out[k] = R[i] * cloud.xyz[k] + p[i];
+    out[k] = Rs[i] * xyz[k] + ps[i];
   }
 }
 

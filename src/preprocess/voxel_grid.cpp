@@ -48,7 +48,7 @@ inline int64_t floor_i64(double x) {
   return i - (static_cast<double>(i) > x);
 }
 
-Voxel voxel_of(const Eigen::Vector3d& p, double inv_voxel) {
+[[gnu::always_inline]] inline Voxel voxel_of(const Eigen::Vector3d& p, double inv_voxel) {
   return {floor_i64(p.x() * inv_voxel), floor_i64(p.y() * inv_voxel), floor_i64(p.z() * inv_voxel)};
 }
 
@@ -166,7 +166,8 @@ void check_voxel(double voxel_m) {
 PointCloud voxel_downsample(const PointCloud& cloud, double voxel_m, int num_threads) {
   check_voxel(voxel_m);
   cloud.check_consistent();
-  thread_local Scratch scratch;
+  thread_local Scratch scratch_tls;
+  Scratch& scratch = scratch_tls;  // bound once: each thread_local access is a __tls_get_addr call
   scratch.clear();
   sorted_entries(cloud.xyz, voxel_m, num_threads, scratch);
   find_runs(scratch);
@@ -217,23 +218,105 @@ PointCloud voxel_downsample(const PointCloud& cloud, double voxel_m, int num_thr
   return out;
 }
 
+namespace {
+
+// The positions-only path: each point is accumulated into its voxel through a small open-addressing
+// hash (in index order, so every sum is the one the sorted runs give), then only the occupied
+// voxels are radix-sorted by key: at 0.2 m a sweep has ~5x fewer voxels than points, and the
+// three scatter passes over all points of the sort are gone.
+struct XyzScratch {
+  struct Acc {
+    Eigen::Vector3d sum;
+    uint32_t n;
+    uint32_t pos;  // its hash table entry (cleared after the call)
+  };
+  std::vector<uint64_t> table;  // key + 1 (0: empty) ...
+  std::vector<uint32_t> slot;   // ... and the voxel's accumulator
+  std::vector<Acc> acc;
+  std::vector<Entry> voxels, tmp;
+  Scratch fallback;
+};
+
+}  // namespace
+
 void voxel_downsample_xyz(const std::vector<Eigen::Vector3d>& xyz, double voxel_m, std::vector<Eigen::Vector3d>& out) {
   check_voxel(voxel_m);
-  thread_local Scratch scratch;
-  scratch.clear();
-  sorted_entries(xyz, voxel_m, 1, scratch);
-  find_runs(scratch);
-  const std::vector<Entry>& entries = scratch.entries;
-  const std::vector<size_t>& run_begin = scratch.run_begin;
-  const size_t m = run_begin.size() - 1;
-  out.resize(m);
-  for (size_t r = 0; r < m; ++r) {  // the same sums, in the same order, as voxel_downsample's
-    const size_t b = run_begin[r], e = run_begin[r + 1];
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (size_t j = b; j < e; ++j) sum += xyz[entries[j].index];
-    out[r] = sum / static_cast<double>(e - b);
+  const double inv = 1.0 / voxel_m;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d lo_p(kInf, kInf, kInf), hi_p(-kInf, -kInf, -kInf);
+  size_t n_finite = 0;
+  for (size_t i = 0; i < xyz.size(); ++i) {  // as in sorted_entries
+    const Eigen::Vector3d& p = xyz[i];
+    if (!p.allFinite()) continue;
+    if ((p.cwiseAbs() * inv).maxCoeff() > 1e18)
+      throw usage_error("voxel_downsample", "point " + std::to_string(i) +
+                                                " is too far from the origin for voxel size " +
+                                                std::to_string(voxel_m) + " m");
+    ++n_finite;
+    lo_p = lo_p.cwiseMin(p);
+    hi_p = hi_p.cwiseMax(p);
   }
-  scratch.release_if_large();
+  out.clear();
+  if (n_finite == 0) return;
+  thread_local XyzScratch s_tls;
+  XyzScratch& s = s_tls;  // bound once (see voxel_downsample)
+  const Voxel lo = voxel_of(lo_p, inv), hi = voxel_of(hi_p, inv);
+  bool fits = true;
+  for (int a = 0; a < 3; ++a) fits = fits && hi[a] - lo[a] < kAxisRange;
+  if (!fits) {  // huge extents: the sorted path (rare; same result)
+    Scratch& f = s.fallback;
+    f.clear();
+    sorted_entries(xyz, voxel_m, 1, f);
+    find_runs(f);
+    out.resize(f.run_begin.size() - 1);
+    for (size_t r = 0; r + 1 < f.run_begin.size(); ++r) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (size_t j = f.run_begin[r]; j < f.run_begin[r + 1]; ++j) sum += xyz[f.entries[j].index];
+      out[r] = sum / static_cast<double>(f.run_begin[r + 1] - f.run_begin[r]);
+    }
+    f.release_if_large();
+    return;
+  }
+  const int bz = bit_width(hi[2] - lo[2]), by = bit_width(hi[1] - lo[1]), bx = bit_width(hi[0] - lo[0]);
+  size_t cap = 1024;
+  while (cap < 2 * n_finite) cap *= 2;
+  if (s.table.size() < cap) s.table.assign(cap, 0), s.slot.resize(cap);
+  else cap = s.table.size();  // a larger table from an earlier call: empty again, as left
+  const size_t mask = cap - 1;
+  const int shift = 64 - __builtin_ctzll(cap);
+  std::vector<XyzScratch::Acc>& acc = s.acc;
+  acc.clear();
+  uint64_t* table = s.table.data();
+  uint32_t* slot = s.slot.data();
+  for (size_t i = 0; i < xyz.size(); ++i) {
+    const Eigen::Vector3d& p = xyz[i];
+    if (!p.allFinite()) continue;
+    const Voxel v = voxel_of(p, inv);
+    const uint64_t key = (uint64_t(v[0] - lo[0]) << (by + bz)) | (uint64_t(v[1] - lo[1]) << bz) | uint64_t(v[2] - lo[2]);
+    size_t h = static_cast<size_t>(((key + 1) * 0x9E3779B97F4A7C15ULL) >> shift);  // Fibonacci hashing
+    while (table[h] != 0 && table[h] != key + 1) h = (h + 1) & mask;
+    if (table[h] == 0) {
+      table[h] = key + 1;
+      slot[h] = static_cast<uint32_t>(acc.size());
+      acc.push_back({Eigen::Vector3d::Zero(), 0, static_cast<uint32_t>(h)});
+    }
+    XyzScratch::Acc& a = acc[slot[h]];
+    a.sum += p;
+    ++a.n;
+  }
+  const size_t m = s.acc.size();
+  s.voxels.resize(m);
+  for (size_t r = 0; r < m; ++r) {
+    s.voxels[r] = {s.table[s.acc[r].pos] - 1, r};
+    s.table[s.acc[r].pos] = 0;  // the table is empty again for the next call
+  }
+  radix_sort(s.voxels, s.tmp, bx + by + bz);  // keys are unique: the order of the sorted runs
+  out.resize(m);
+  for (size_t r = 0; r < m; ++r) {
+    const XyzScratch::Acc& a = s.acc[s.voxels[r].index];
+    out[r] = a.sum / static_cast<double>(a.n);
+  }
+  if (cap > (size_t{1} << 22)) s = XyzScratch{};  // a one-off huge cloud does not pin its memory
 }
 
 }  // namespace wearmap

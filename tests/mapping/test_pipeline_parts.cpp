@@ -90,13 +90,16 @@ TEST(NnGrid, ClearedAndRefilledEqualsFresh) {
     const Eigen::Vector3d q = offset + Eigen::Vector3d(u(rng), u(rng) * 0.7, u(rng) * 0.4);
     ASSERT_EQ(reused.nearest_sq(q), fresh.nearest_sq(q)) << "query " << i;
   }
-  detail::NnGrid plain(0.25);  // without deduplication: against brute force after a clear
+  detail::NnGrid plain(0.25), plain_fresh(0.25);  // without deduplication, after a clear
   plain.add(room(rng, 5000, offset - Eigen::Vector3d(7.0, 1.0, 0.0)));
   plain.clear();
   plain.add(pts);
+  plain_fresh.add(pts);
   for (int i = 0; i < 200; ++i) {
     const Eigen::Vector3d q = offset + Eigen::Vector3d(u(rng), u(rng) * 0.7, u(rng) * 0.4);
-    EXPECT_NEAR(std::sqrt(plain.nearest_sq(q)), std::sqrt(brute_nearest_sq(pts, q)), 1e-6) << "query " << i;
+    ASSERT_EQ(plain.nearest_sq(q), plain_fresh.nearest_sq(q)) << "query " << i;
+    // Float coordinates relative to the grid's origin (up to ~20 m here: ulp 2 um): 1e-5 m.
+    EXPECT_NEAR(std::sqrt(plain.nearest_sq(q)), std::sqrt(brute_nearest_sq(pts, q)), 1e-5) << "query " << i;
   }
 }
 

@@ -44,6 +44,9 @@ struct RunStats {
   // Stage times are sums of the per-sweep times; with num_threads >= 2 the stages overlap (reading,
   // evaluation and map merging run beside the registration), so they add up to more than wall_s.
   double wall_s = 0.0, registration_s = 0.0, eval_s = 0.0, read_s = 0.0, map_s = 0.0;
+  // CPU time of the registration thread in the registration (registration_s is its wall time):
+  // registration_s well above it means the odometry, the critical path, waited for a core.
+  double registration_cpu_s = 0.0;
   double realtime_factor = 0.0;  // recording_s / wall_s
   double peak_rss_mb = 0.0;
   size_t map_points = 0, ndt_voxels = 0;
