@@ -57,6 +57,77 @@ std::vector<uint8_t> parse_ascii(const std::string& path, std::string_view bytes
   return aos;
 }
 
+// The sweep layout of the simulator and most drivers, binary (array of structures): x y z as F4 or
+// F8, optionally intensity F4, ring U2, time F8, nothing else. Decoded in one pass over the
+// records, non-finite points skipped on the way: the same cloud assemble_cloud() builds from the
+// same fields (six strided column passes, the ring through double and std::round, then a select),
+// bit for bit (tested). -1 when the layout is another one.
+struct FastLayout {
+  int x = -1, y = -1, z = -1, intensity = -1, ring = -1, time = -1;  // byte offsets
+  bool xyz_double = false;
+};
+
+bool fast_layout(const PcdHeader& h, FastLayout& L) {
+  for (const auto& f : h.fields) {
+    if (f.count != 1) return false;
+    int* slot = nullptr;
+    NumType want = NumType::f32;
+    if (f.name == "x" || f.name == "y" || f.name == "z") {
+      slot = f.name == "x" ? &L.x : f.name == "y" ? &L.y : &L.z;
+      want = f.type == NumType::f64 ? NumType::f64 : NumType::f32;
+      if (f.type == NumType::f64) L.xyz_double = true;
+    } else if (f.name == "intensity") {
+      slot = &L.intensity;
+    } else if (f.name == "ring") {
+      slot = &L.ring, want = NumType::u16;
+    } else if (f.name == "time") {
+      slot = &L.time, want = NumType::f64;
+    } else {
+      return false;
+    }
+    if (*slot >= 0 || f.type != want) return false;
+    *slot = static_cast<int>(f.offset);
+  }
+  if (L.x < 0 || L.y < 0 || L.z < 0) return false;
+  for (const auto& f : h.fields)  // x, y and z of one type
+    if ((f.name == "x" || f.name == "y" || f.name == "z") && (f.type == NumType::f64) != L.xyz_double) return false;
+  return true;
+}
+
+template <typename T>
+T load_at(const uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+
+template <typename XyzT>
+PointCloud decode_fast(const FastLayout& L, const uint8_t* data, size_t n, size_t stride, size_t* dropped) {
+  PointCloud c;
+  c.xyz.resize(n);
+  if (L.intensity >= 0) c.intensity.resize(n);
+  if (L.ring >= 0) c.ring.resize(n);
+  if (L.time >= 0) c.time.resize(n);
+  size_t k = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const uint8_t* p = data + i * stride;
+    const Eigen::Vector3d v(static_cast<double>(load_at<XyzT>(p + L.x)), static_cast<double>(load_at<XyzT>(p + L.y)),
+                            static_cast<double>(load_at<XyzT>(p + L.z)));
+    if (!v.allFinite()) continue;
+    c.xyz[k] = v;
+    if (L.intensity >= 0) c.intensity[k] = load_at<float>(p + L.intensity);
+    if (L.ring >= 0) c.ring[k] = load_at<uint16_t>(p + L.ring);
+    if (L.time >= 0) c.time[k] = load_at<double>(p + L.time);
+    ++k;
+  }
+  *dropped = n - k;
+  c.xyz.resize(k);
+  if (L.intensity >= 0) c.intensity.resize(k);
+  if (L.ring >= 0) c.ring.resize(k);
+  if (L.time >= 0) c.time.resize(k);
+  return c;
+}
+
 uint32_t u32_at(std::string_view bytes, size_t at) {
   uint32_t v;
   std::memcpy(&v, bytes.data() + at, 4);
@@ -86,6 +157,10 @@ PointCloud read_pcd(const std::string& path, std::string_view bytes, ReadStats& 
       throw Error(at_byte(path, bytes.size()), "binary data is truncated: " + std::to_string(h.points) + " points of " +
                                                    std::to_string(h.point_size) + " bytes need " + std::to_string(need) +
                                                    " bytes, the file has " + std::to_string(avail) + " after the header");
+    FastLayout L;
+    if (fast_layout(h, L))
+      return L.xyz_double ? decode_fast<double>(L, data, h.points, h.point_size, &stats.dropped_nonfinite)
+                          : decode_fast<float>(L, data, h.points, h.point_size, &stats.dropped_nonfinite);
   } else if (h.points > 0 || avail >= 8) {
     if (avail < 8) throw Error(at_byte(path, bytes.size()), "binary_compressed data is truncated (no size words)");
     const uint32_t comp = u32_at(bytes, h.data_offset), raw = u32_at(bytes, h.data_offset + 4);

@@ -303,3 +303,40 @@ TEST(Pcd, EmptyCloudWritesAndReadsInEveryEncoding) {
 
 }  // namespace
 }  // namespace wearmap
+
+namespace wearmap {
+namespace {
+
+// The one-pass decoder of the common sweep layout (binary; x y z F4 or F8, intensity F4, ring U2,
+// time F8) gives the cloud the generic column path gives: the same data read from the ascii and
+// binary_compressed encodings of the same file (which take the generic path), bit for bit,
+// non-finite points dropped and counted alike; at sensor-sized (F4) and UTM-sized (F8) coordinates.
+TEST(Pcd, SweepLayoutFastPathEqualsTheGenericPath) {
+  TempDir dir;
+  for (const Eigen::Vector3d centre : {Eigen::Vector3d(1.0, -2.0, 0.5), Eigen::Vector3d(500000.0, 5400000.0, 300.0)}) {
+    PointCloud c = test::random_cloud(3000, centre, 21);
+    c.sweep.clear();
+    c.extra.clear();  // exactly the sweep layout
+    c.xyz[7].x() = std::numeric_limits<double>::quiet_NaN();
+    c.xyz[1234].z() = std::numeric_limits<double>::infinity();
+    PointCloud read[3];
+    ReadStats st[3];
+    const char* encodings[] = {"binary", "ascii", "binary_compressed"};
+    for (int e = 0; e < 3; ++e) {
+      WriteOptions o;
+      o.encoding = encodings[e];
+      const std::filesystem::path p = dir / (std::string(encodings[e]) + ".pcd");
+      write_cloud(p, c, o);
+      read[e] = read_cloud(p, &st[e]);
+      EXPECT_EQ(st[e].encoding, encodings[e]);
+      EXPECT_EQ(st[e].dropped_nonfinite, 2u) << encodings[e];
+    }
+    ASSERT_EQ(read[0].size(), c.size() - 2);
+    expect_same(read[0], read[1]);
+    expect_same(read[0], read[2]);
+    EXPECT_EQ(read[0].ring[1000], c.ring[1001]) << "the dropped point shifts the rest";
+  }
+}
+
+}  // namespace
+}  // namespace wearmap
