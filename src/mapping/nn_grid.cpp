@@ -43,7 +43,9 @@ float NnGrid::scan(const Cell& c, const float q[3], float best) {
     std::memcpy(&y, p + k + 4, sizeof(v4));
     std::memcpy(&z, p + k + 8, sizeof(v4));
     const v4 dx = x - qx, dy = y - qy, dz = z - qz;
-    const v4 d = dx * dx + dy * dy + dz * dz;  // (dx^2 + dy^2) + dz^2: Eigen's squaredNorm, lane by lane
+    // dx^2 + (dy^2 + dz^2): the order of Eigen's unrolled squaredNorm of a Vector3f (it splits the
+    // sum in halves), so every distance is the float the scalar code computed, bit for bit.
+    const v4 d = dx * dx + (dy * dy + dz * dz);
     b = d < b ? d : b;
   }
   return std::min(std::min(b[0], b[1]), std::min(b[2], b[3]));
