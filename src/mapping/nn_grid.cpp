@@ -68,6 +68,10 @@ void NnGrid::clear() {
 void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
   const auto cell_key_of = [this](uint32_t s) { return cells_[s].key; };
   const auto voxel_key_of = [this](uint32_t s) { return voxel_key_of_[s]; };
+  // The points come sorted by voxel (the evaluation's downsample order): runs of them share a cell,
+  // whose slot is then known without a hash lookup.
+  uint64_t last_key = 0;
+  uint32_t last_slot = SlotTable::kNone;
   for (const auto& p : points) {
     if (dedup_) {
       const uint64_t vk = key_of_point(voxel_keys_, p);
@@ -77,11 +81,15 @@ void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
       voxel_key_of_.push_back(vk);
     }
     const uint64_t ck = key_of_point(cells_keys_, p);
-    bool inserted = false;
-    const uint32_t slot = cells_index_.find_or_insert(ck, static_cast<uint32_t>(used_), cell_key_of, &inserted);
-    if (inserted) {
-      if (used_ == cells_.size()) cells_.emplace_back();
-      cells_[used_++].key = ck;
+    uint32_t slot = last_slot;
+    if (slot == SlotTable::kNone || ck != last_key) {
+      bool inserted = false;
+      slot = cells_index_.find_or_insert(ck, static_cast<uint32_t>(used_), cell_key_of, &inserted);
+      if (inserted) {
+        if (used_ == cells_.size()) cells_.emplace_back();
+        cells_[used_++].key = ck;
+      }
+      last_key = ck, last_slot = slot;
     }
     Cell& cell = cells_[slot];
     const Eigen::Vector3f v = (p - *cells_keys_.origin).cast<float>();
