@@ -52,7 +52,7 @@ struct Brick {
   bool cold = false, keep_hot = false;
   std::unique_ptr<Rec[]> hot;         // hot form: records in arrival order ...
   std::unique_ptr<uint16_t[]> slot;   // ... and the record of each local index (512)
-  std::unique_ptr<uint8_t[]> packed;  // cold form, n * kColdBytes, ordered by local index
+  uint8_t* packed = nullptr;          // cold form in the ColdLog, n * kColdBytes, by local index
   double t_base = 0.0;
   uint32_t sweep_base = 0;
   float intensity_step = 0.0f;
@@ -94,6 +94,56 @@ constexpr uint64_t voxel_key(uint64_t bk, uint32_t li) {
   return x | y << 21 | z << 42;
 }
 
+// Where the cold bricks live: appended to 8 MB blocks (mmap'ed: freed blocks go back to the
+// kernel). A brick expanded again leaves garbage behind; when the garbage reaches half of what is
+// live, the live arrays slide down in place (in allocation order: a copy never overtakes its
+// source) and the emptied blocks are freed. A heap block per brick instead fragmented glibc's arena:
+// 538 MiB resident for 218 MB of map at 650 s.
+class ColdLog {
+ public:
+  static constexpr size_t kBlock = size_t{8} << 20;
+  uint8_t* alloc(size_t bytes, uint32_t brick) {
+    if (blocks_.empty() || used_ + bytes > kBlock) {
+      blocks_.emplace_back(kBlock);
+      used_ = 0;
+    }
+    uint8_t* p = static_cast<uint8_t*>(blocks_.back().data()) + used_;
+    used_ += bytes;
+    live_ += bytes;
+    entries_.push_back({p, brick, static_cast<uint32_t>(bytes)});
+    return p;
+  }
+  void release(size_t bytes) { live_ -= bytes, garbage_ += bytes; }
+  bool wants_compaction() const { return garbage_ > (size_t{1} << 20) && 2 * garbage_ > live_; }
+  size_t memory_bytes() const { return blocks_.size() * kBlock + entries_.capacity() * sizeof(Entry); }
+  // is_live(brick, p): the brick is cold with its array at p; moved(brick, q): it is now at q.
+  template <class IsLive, class Moved>
+  void compact(const IsLive& is_live, const Moved& moved) {
+    size_t block = 0, used = 0, w = 0;
+    for (const Entry& e : entries_) {
+      if (!is_live(e.brick, e.p)) continue;
+      if (used + e.bytes > kBlock) ++block, used = 0;
+      uint8_t* q = static_cast<uint8_t*>(blocks_[block].data()) + used;
+      if (q != e.p) std::memmove(q, e.p, e.bytes), moved(e.brick, q);
+      used += e.bytes;
+      entries_[w++] = {q, e.brick, e.bytes};
+    }
+    entries_.resize(w);
+    blocks_.resize(entries_.empty() ? 0 : block + 1);
+    used_ = used;
+    garbage_ = 0;
+  }
+
+ private:
+  struct Entry {
+    uint8_t* p;
+    uint32_t brick, bytes;
+  };
+  std::vector<detail::ZeroedBuffer> blocks_;
+  std::vector<Entry> entries_;  // allocation order
+  size_t used_ = 0, live_ = 0, garbage_ = 0;
+};
+
 }  // namespace
 
 struct CentroidVoxelMap::Impl {
@@ -102,6 +152,7 @@ struct CentroidVoxelMap::Impl {
   detail::SlotTable index;  // brick key -> brick
   std::deque<Brick> bricks;  // creation order (the output order)
   std::vector<uint32_t> hot_list;  // bricks that are hot, checked for compaction
+  ColdLog log;
   size_t count = 0, packed_bytes = 0, hot_bytes = 0;
   uint32_t adds = 0;
   bool has_intensity = false;
@@ -111,8 +162,9 @@ struct CentroidVoxelMap::Impl {
 
   void expand(Brick& b);
   void grow(Brick& b);
-  void compact(Brick& b);
+  void compact(uint32_t id);
   void compact_stale();
+  void compact_log();
   void merge_points(uint32_t id, const uint32_t* idx, size_t m, const std::vector<Eigen::Vector3d>& points,
                     const std::vector<float>& intensity, const std::vector<double>& time_s, uint32_t sweep);
   template <class F>
@@ -120,7 +172,7 @@ struct CentroidVoxelMap::Impl {
 };
 
 void CentroidVoxelMap::Impl::expand(Brick& b) {
-  const ColdView v(b.packed.get(), b.n);
+  const ColdView v(b.packed, b.n);
   b.cap = b.n + b.n / 4 + 4;  // it is being re-observed: room for new voxels
   std::unique_ptr<Rec[]> hot(new Rec[b.cap]);
   b.slot.reset(new uint16_t[512]);
@@ -138,13 +190,15 @@ void CentroidVoxelMap::Impl::expand(Brick& b) {
     r.sweep = b.sweep_base + v.dsweep[j];
   }
   b.hot = std::move(hot);
-  b.packed.reset();
+  log.release(kColdBytes * b.n);
+  b.packed = nullptr;
   b.cold = false;
   packed_bytes -= kColdBytes * b.n;
   hot_bytes += sizeof(Rec) * b.cap + 1024;
 }
 
-void CentroidVoxelMap::Impl::compact(Brick& b) {
+void CentroidVoxelMap::Impl::compact(uint32_t id) {
+  Brick& b = bricks[id];
   double t_min = INFINITY, t_max = -INFINITY;
   float i_max = 0.0f;
   uint32_t s_min = UINT32_MAX, s_max = 0;
@@ -160,8 +214,8 @@ void CentroidVoxelMap::Impl::compact(Brick& b) {
   b.t_base = t_min;
   b.sweep_base = s_min;
   b.intensity_step = i_max > 0.0f ? i_max / 65535.0f : 0.0f;
-  auto packed = std::make_unique<uint8_t[]>(kColdBytes * b.n);
-  const ColdView v(packed.get(), b.n);
+  uint8_t* packed = log.alloc(kColdBytes * b.n, id);
+  const ColdView v(packed, b.n);
   const double per_step = packer.inv * kOffsetSteps;
   uint32_t j = 0;
   for (int w = 0; w < 8; ++w)
@@ -177,7 +231,7 @@ void CentroidVoxelMap::Impl::compact(Brick& b) {
                          ? static_cast<uint16_t>(std::min(65535L, std::lround(r.intensity_sum * inv / b.intensity_step)))
                          : 0;
   }
-  b.packed = std::move(packed);
+  b.packed = packed;
   b.hot.reset();
   b.slot.reset();
   b.cold = true;
@@ -190,10 +244,15 @@ void CentroidVoxelMap::Impl::compact_stale() {
   size_t w = 0;
   for (uint32_t id : hot_list) {
     Brick& b = bricks[id];
-    if (!b.keep_hot && adds - b.last_add >= cold_after) compact(b);
+    if (!b.keep_hot && adds - b.last_add >= cold_after) compact(id);
     if (!b.cold && !b.keep_hot) hot_list[w++] = id;
   }
   hot_list.resize(w);
+}
+
+void CentroidVoxelMap::Impl::compact_log() {
+  log.compact([this](uint32_t id, const uint8_t* p) { return bricks[id].cold && bricks[id].packed == p; },
+              [this](uint32_t id, uint8_t* q) { bricks[id].packed = q; });
 }
 
 void CentroidVoxelMap::Impl::merge_points(uint32_t id, const uint32_t* idx, size_t m,
@@ -304,11 +363,23 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
   }
   // 3. each brick's points, then its new voxels merged in
   for (size_t j = 0; j < nb; ++j) {
+    // Most bricks get a few points per sweep: their header, slot index and records are the misses,
+    // so the next bricks' are fetched ahead (the header two bricks ahead, its arrays one ahead).
+    if (j + 2 < nb) __builtin_prefetch(&m.bricks[m.touched[j + 2]]);
+    if (j + 1 < nb) {
+      const Brick& nx = m.bricks[m.touched[j + 1]];
+      if (nx.slot) __builtin_prefetch(nx.slot.get() + local_index(m.keys[m.order[m.starts[j + 1]]]));
+      if (nx.hot) __builtin_prefetch(nx.hot.get()), __builtin_prefetch(nx.hot.get() + 2);
+      if (nx.packed) __builtin_prefetch(nx.packed);
+    }
     m.merge_points(m.touched[j], m.order.data() + m.starts[j], m.starts[j + 1] - m.starts[j], points, intensity,
                    time_s, sweep);
     m.bricks[m.touched[j]].last_add = stamp;
   }
-  if (stamp % 8 == 0) m.compact_stale();
+  if (stamp % 8 == 0) {
+    m.compact_stale();
+    if (m.log.wants_compaction()) m.compact_log();
+  }
   // Bricks change form all the time (hot arrays grow, cold ones replace them and back): glibc keeps
   // the freed blocks in its arena, where the pages of a long walk's map add up to ~2x what is live
   // (measured: 516 MiB resident for 188 MB of map at 650 s). Hand the free pages back now and then.
@@ -318,7 +389,7 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
 template <class F>
 void CentroidVoxelMap::Impl::for_each_voxel(const Brick& b, F&& f) const {
   const double step = 1.0 / (packer.inv * kOffsetSteps);
-  const ColdView v(b.cold ? b.packed.get() : nullptr, b.n);
+  const ColdView v(b.packed, b.n);
   uint32_t j = 0;
   for (int w = 0; w < 8; ++w)
     for (uint64_t bits = b.occ[w]; bits; bits &= bits - 1, ++j) {
@@ -340,7 +411,7 @@ size_t CentroidVoxelMap::size() const { return impl_->count; }
 
 size_t CentroidVoxelMap::memory_bytes() const {
   const Impl& m = *impl_;
-  return m.hot_bytes + m.packed_bytes + m.bricks.size() * sizeof(Brick) + m.index.memory_bytes();
+  return m.hot_bytes + m.log.memory_bytes() + m.bricks.size() * sizeof(Brick) + m.index.memory_bytes();
 }
 
 size_t CentroidVoxelMap::cold_voxels() const { return impl_->packed_bytes / kColdBytes; }
@@ -397,18 +468,18 @@ PointCloud CentroidVoxelMap::take_cloud() {
   CloudFiller fill{out, m.has_intensity};
   m.index = detail::SlotTable();
   m.keys = {};
-  // The brick arrays are small heap blocks: glibc keeps freed ones in its arena, so they are handed
-  // back to the kernel every 32 MB (without that the map's pages stay resident under the cloud).
+  // The hot arrays are small heap blocks, handed back to the kernel every 32 MB (glibc keeps freed
+  // blocks in its arena otherwise); the cold log is freed at the end.
   size_t freed = 0;
   for (Brick& b : m.bricks) {
     m.for_each_voxel(b, fill);
-    freed += b.hot ? sizeof(Rec) * b.cap + 1024 : kColdBytes * b.n;
+    if (!b.cold) freed += sizeof(Rec) * b.cap + 1024;
     b.hot.reset();
     b.slot.reset();
-    b.packed.reset();
     if (freed > (size_t{32} << 20)) malloc_trim(0), freed = 0;
   }
   m.bricks.clear();
+  m.log = ColdLog();
   malloc_trim(0);
   const double inv_voxel = m.packer.inv;
   const uint32_t cold_after = m.cold_after;

@@ -1,0 +1,167 @@
+// The output map's add: every sweep of both LiDARs (in time order) of a simulated walk, placed at
+// the ground-truth pose, merged into the 2 cm map. CentroidVoxelMap (bricks of 8^3, cold bricks
+// compacted) against the open-addressing hash of 40-byte records it replaced (b724798, kept here
+// only, as the baseline; measured in the same run). Counters: voxels, bytes per voxel at the end.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "../src/mapping/voxel_hash.hpp"
+#include "wearmap/io/recording.hpp"
+#include "wearmap/mapping/sweep_prep.hpp"
+#include "wearmap/mapping/voxel_map.hpp"
+#include "wearmap/sim/simulator.hpp"
+#include "wearmap/sim/site.hpp"
+
+namespace fs = std::filesystem;
+using namespace wearmap;
+
+namespace {
+
+struct WorldSweep {
+  std::vector<Eigen::Vector3d> xyz;
+  std::vector<float> intensity;
+  std::vector<double> time;
+  double t = 0.0;
+};
+
+// Both LiDARs' sweeps of the first `seconds` of a 65 s walk (one round of the route), in time order.
+const std::vector<WorldSweep>& world_sweeps(double seconds) {
+  static std::vector<WorldSweep> sweeps;
+  if (!sweeps.empty()) return sweeps;
+  const fs::path dir = fs::temp_directory_path() / "wearmap_bench_walk_65";
+  if (!fs::exists(dir / "rig.yaml")) {
+    sim::SimConfig c;
+    c.duration_s = 65;
+    c.seed = 1;
+    sim::simulate_dataset(sim::builtin_site("university-floor"), c, dir, true);
+  }
+  Recording rec = open_recording(dir);
+  const SweepPrepSettings prep;
+  double t0 = 0.0;
+  for (size_t l = 0; l < rec.lidars.size(); ++l) {
+    Sweep s;
+    while (rec.lidars[l]->next(s)) {
+      if (sweeps.empty()) t0 = s.t;
+      if (s.t > t0 + seconds) break;
+      const PointCloud body = prepare_sweep(s.cloud, rec.rig.lidars[l].T_body_sensor, prep);
+      WorldSweep w;
+      w.t = s.t;
+      for (size_t i = 0; i < body.size(); ++i) {
+        const double t = s.t + (body.has_time() ? body.time[i] : 0.0);
+        w.xyz.push_back(rec.groundtruth->at(t, true) * body.xyz[i]);
+        w.intensity.push_back(body.has_intensity() ? body.intensity[i] : 0.0f);
+        w.time.push_back(t);
+      }
+      sweeps.push_back(std::move(w));
+    }
+  }
+  std::stable_sort(sweeps.begin(), sweeps.end(), [](const WorldSweep& a, const WorldSweep& b) { return a.t < b.t; });
+  return sweeps;
+}
+
+// The output map before (b724798): open addressing (8-byte entries, load <= 1/2) over 40-byte
+// records in 4 MB chunks, software-prefetched batch insert.
+class HashCentroidMap {
+ public:
+  explicit HashCentroidMap(double voxel_m) { packer_.inv = 1.0 / voxel_m; }
+  void add(const std::vector<Eigen::Vector3d>& points, const std::vector<float>& intensity,
+           const std::vector<double>& time_s, uint32_t sweep) {
+    const size_t n = points.size();
+    if (n == 0) return;
+    if (!packer_.origin) packer_.origin = points[0];
+    const Eigen::Vector3d origin = *packer_.origin;
+    const double inv = packer_.inv, voxel = 1.0 / inv;
+    const auto key_of = [this](uint32_t slot) { return acc(slot).key; };
+    keys_.resize(n);
+    hashes_.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d q = ((points[i] - origin) * inv).array().floor();
+      keys_[i] = detail::KeyPacker::pack(int64_t(q.x()), int64_t(q.y()), int64_t(q.z()));
+      hashes_[i] = detail::mix64(keys_[i]);
+    }
+    index_.reserve(index_.size() + n, key_of);
+    constexpr size_t kAhead = 16;
+    for (size_t i = 0; i < std::min(n, kAhead); ++i) index_.prefetch(hashes_[i]);
+    uint64_t last_key = ~0ULL;
+    uint32_t last_slot = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (i + kAhead < n) index_.prefetch(hashes_[i + kAhead]);
+      if (i + kAhead / 2 < n) {
+        const uint32_t s = index_.peek(hashes_[i + kAhead / 2]);
+        if (s != detail::SlotTable::kNone && s < count_) __builtin_prefetch(&acc(s));
+      }
+      const uint64_t k = keys_[i];
+      uint32_t slot = last_slot;
+      if (k != last_key) {
+        bool inserted = false;
+        slot = index_.find_or_insert_hashed(k, hashes_[i], static_cast<uint32_t>(count_), key_of, &inserted);
+        if (inserted) {
+          if (count_ % kChunk == 0) chunks_.emplace_back(size_t{kChunk} * sizeof(Acc));
+          Acc& a = acc(static_cast<uint32_t>(count_++));
+          a.key = k;
+          a.sweep = sweep;
+        }
+        last_key = k;
+        last_slot = slot;
+      }
+      Acc& a = acc(slot);
+      const Eigen::Vector3d off = (points[i] - origin) - (detail::KeyPacker::unpack(k).array() + 0.5).matrix() * voxel;
+      a.offset_sum[0] += static_cast<float>(off.x());
+      a.offset_sum[1] += static_cast<float>(off.y());
+      a.offset_sum[2] += static_cast<float>(off.z());
+      a.time_sum += time_s[i];
+      if (!intensity.empty()) a.intensity_sum += intensity[i];
+      ++a.count;
+    }
+  }
+  size_t size() const { return count_; }
+  size_t memory_bytes() const { return chunks_.size() * size_t{kChunk} * sizeof(Acc) + index_.memory_bytes(); }
+
+ private:
+  struct Acc {
+    uint64_t key = 0;
+    double time_sum = 0.0;
+    float offset_sum[3] = {0.0f, 0.0f, 0.0f};
+    float intensity_sum = 0.0f;
+    uint32_t count = 0, sweep = 0;
+  };
+  static constexpr uint32_t kChunk = (uint32_t{4} << 20) / sizeof(Acc);
+  Acc& acc(uint32_t s) { return static_cast<Acc*>(chunks_[s / kChunk].data())[s % kChunk]; }
+  detail::KeyPacker packer_;
+  detail::SlotTable index_;
+  std::vector<detail::ZeroedBuffer> chunks_;
+  size_t count_ = 0;
+  std::vector<uint64_t> keys_, hashes_;
+};
+
+template <class Map>
+void map_build(benchmark::State& state) {
+  const auto& sweeps = world_sweeps(static_cast<double>(state.range(0)));
+  size_t voxels = 0, bytes = 0;
+  for (auto _ : state) {
+    Map map(0.02);
+    for (size_t k = 0; k < sweeps.size(); ++k)
+      map.add(sweeps[k].xyz, sweeps[k].intensity, sweeps[k].time, static_cast<uint32_t>(k / 2));
+    voxels = map.size();
+    bytes = map.memory_bytes();
+    benchmark::DoNotOptimize(voxels);
+  }
+  state.counters["voxels"] = static_cast<double>(voxels);
+  state.counters["bytes_per_voxel"] = static_cast<double>(bytes) / static_cast<double>(voxels);
+  // per primary sweep (both LiDARs' points): the figure of the <= 2-3 ms budget
+  state.counters["s_per_sweep"] = benchmark::Counter(static_cast<double>(sweeps.size()) / 2.0,
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+
+void BM_MapAdd_Bricks(benchmark::State& state) { map_build<CentroidVoxelMap>(state); }
+void BM_MapAdd_HashBaseline(benchmark::State& state) { map_build<HashCentroidMap>(state); }
+
+}  // namespace
+
+BENCHMARK(BM_MapAdd_Bricks)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_MapAdd_HashBaseline)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+
+BENCHMARK_MAIN();
