@@ -1,7 +1,7 @@
 // The output map's add: every sweep of both LiDARs (in time order) of a simulated walk, placed at
-// the ground-truth pose, merged into the 2 cm map. CentroidVoxelMap (bricks of 8^3, cold bricks
-// compacted) against the open-addressing hash of 40-byte records it replaced (b724798, kept here
-// only, as the baseline; measured in the same run). Counters: voxels, bytes per voxel at the end.
+// the ground-truth pose, merged into the 2 cm map. CentroidVoxelMap against the open-addressing hash
+// of 40-byte records of b724798 (kept here as the baseline for reworks of the map; the brick map of
+// commit 71fd5c0 was measured with it). Counters: voxels, bytes per voxel at the end.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -156,12 +156,12 @@ void map_build(benchmark::State& state) {
                                                          benchmark::Counter::kInvert);
 }
 
-void BM_MapAdd_Bricks(benchmark::State& state) { map_build<CentroidVoxelMap>(state); }
+void BM_MapAdd_Current(benchmark::State& state) { map_build<CentroidVoxelMap>(state); }
 void BM_MapAdd_HashBaseline(benchmark::State& state) { map_build<HashCentroidMap>(state); }
 
 }  // namespace
 
-BENCHMARK(BM_MapAdd_Bricks)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_MapAdd_Current)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_MapAdd_HashBaseline)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
 BENCHMARK_MAIN();

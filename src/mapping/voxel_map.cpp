@@ -16,7 +16,178 @@ struct Mix {  // for the NearPointMap's std::unordered_maps
   size_t operator()(uint64_t k) const { return static_cast<size_t>(detail::mix64(k)); }
 };
 
+// One voxel of the output map, 40 bytes. Array of structs on purpose: points land in random voxels,
+// and one record per voxel is one cache line touched per point (a struct of arrays would touch five).
+// The centroid is accumulated as float offsets from the voxel centre: |offset| <= voxel/2 (1 cm at
+// 2 cm), so float's 24-bit mantissa keeps it to well below a micrometre even over thousands of points.
+struct Acc {
+  uint64_t key = 0;
+  double time_sum = 0.0;
+  float offset_sum[3] = {0.0f, 0.0f, 0.0f};
+  float intensity_sum = 0.0f;
+  uint32_t count = 0;
+  uint32_t sweep = 0;
+};
+static_assert(sizeof(Acc) == 40 && std::is_trivially_copyable_v<Acc>);
+
 }  // namespace
+
+// Records in 8 MB chunks (huge pages, zero-filled: a zero record is an empty voxel): no copy of the
+// whole map when it grows, at most one chunk of slack. A chunk must be >= 4 MB to be mmap'ed
+// (ZeroedBuffer): at 4 MB / 40 * 40 = 4 MB - 24 bytes the chunks were calloc'ed from the map
+// thread's arena, got no huge pages and were not given back while take_cloud() filled the cloud
+// (the 65 s walk's peak: 497 -> 434 MiB with 8 MB chunks, same output).
+constexpr uint32_t kChunk = (uint32_t{8} << 20) / sizeof(Acc);
+static_assert(size_t{kChunk} * sizeof(Acc) >= (size_t{4} << 20), "chunks must take ZeroedBuffer's mmap path");
+
+struct CentroidVoxelMap::Impl {
+  KeyPacker packer;
+  detail::SlotTable index;  // key -> slot (insertion order)
+  std::vector<detail::ZeroedBuffer> chunks;
+  size_t count = 0;
+  bool has_intensity = false;
+  std::vector<uint64_t> keys, hashes;  // per point of the batch being added
+
+  Acc& acc(uint32_t slot) { return static_cast<Acc*>(chunks[slot / kChunk].data())[slot % kChunk]; }
+  const Acc& acc(uint32_t slot) const { return static_cast<const Acc*>(chunks[slot / kChunk].data())[slot % kChunk]; }
+  Acc& append() {
+    if (count % kChunk == 0) chunks.emplace_back(size_t{kChunk} * sizeof(Acc));
+    return acc(static_cast<uint32_t>(count++));
+  }
+};
+
+CentroidVoxelMap::CentroidVoxelMap(double voxel_m) : impl_(std::make_unique<Impl>()) {
+  impl_->packer.inv = 1.0 / voxel_m;
+}
+CentroidVoxelMap::~CentroidVoxelMap() = default;
+CentroidVoxelMap::CentroidVoxelMap(CentroidVoxelMap&&) noexcept = default;
+CentroidVoxelMap& CentroidVoxelMap::operator=(CentroidVoxelMap&&) noexcept = default;
+
+void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std::vector<float>& intensity,
+                           const std::vector<double>& time_s, uint32_t sweep) {
+  Impl& m = *impl_;
+  const size_t n = points.size();
+  if (n == 0) return;
+  if (!intensity.empty()) m.has_intensity = true;
+  if (!m.packer.origin) m.packer.origin = points[0];
+  const Eigen::Vector3d origin = *m.packer.origin;
+  const double inv = m.packer.inv, voxel = 1.0 / inv;
+  const auto key_of = [&m](uint32_t slot) { return m.acc(slot).key; };
+  m.keys.resize(n);
+  m.hashes.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d q = ((points[i] - origin) * inv).array().floor();
+    m.keys[i] = KeyPacker::pack(static_cast<int64_t>(q.x()), static_cast<int64_t>(q.y()), static_cast<int64_t>(q.z()));
+    m.hashes[i] = detail::mix64(m.keys[i]);
+  }
+  m.index.reserve(m.index.size() + n, key_of);
+  // Software pipeline over the points: the table entry of point i + kAhead is prefetched, the record
+  // of point i + kAhead / 2 (found from its now cached entry) too, then point i is accumulated.
+  constexpr size_t kAhead = 16;
+  for (size_t i = 0; i < std::min(n, kAhead); ++i) m.index.prefetch(m.hashes[i]);
+  uint64_t last_key = ~0ULL;  // consecutive points of a scan line often share a voxel
+  uint32_t last_slot = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (i + kAhead < n) m.index.prefetch(m.hashes[i + kAhead]);
+    if (i + kAhead / 2 < n) {
+      const uint32_t s = m.index.peek(m.hashes[i + kAhead / 2]);
+      if (s != detail::SlotTable::kNone && s < m.count) __builtin_prefetch(&m.acc(s));
+    }
+    const uint64_t k = m.keys[i];
+    uint32_t slot = last_slot;
+    if (k != last_key) {
+      bool inserted = false;
+      slot = m.index.find_or_insert_hashed(k, m.hashes[i], static_cast<uint32_t>(m.count), key_of, &inserted);
+      if (inserted) {
+        Acc& a = m.append();
+        a.key = k;
+        a.sweep = sweep;
+      }
+      last_key = k;
+      last_slot = slot;
+    }
+    Acc& a = m.acc(slot);
+    // point - voxel centre, from the integer voxel coordinates of the key
+    const Eigen::Vector3d off = (points[i] - origin) - (KeyPacker::unpack(k).array() + 0.5).matrix() * voxel;
+    a.offset_sum[0] += static_cast<float>(off.x());
+    a.offset_sum[1] += static_cast<float>(off.y());
+    a.offset_sum[2] += static_cast<float>(off.z());
+    a.time_sum += time_s[i];
+    if (!intensity.empty()) a.intensity_sum += intensity[i];
+    ++a.count;
+  }
+}
+
+size_t CentroidVoxelMap::size() const { return impl_->count; }
+
+size_t CentroidVoxelMap::memory_bytes() const {
+  return impl_->chunks.size() * size_t{kChunk} * sizeof(Acc) + impl_->index.memory_bytes();
+}
+
+namespace {
+void fill_points(const Acc* accs, size_t n, size_t first, const KeyPacker& packer, bool intensity, PointCloud& out) {
+  for (size_t j = 0; j < n; ++j) {
+    const Acc& a = accs[j];
+    const size_t i = first + j;
+    const double inv = 1.0 / a.count;
+    out.xyz[i] = packer.centre(a.key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * inv;
+    out.time[i] = a.time_sum * inv;
+    out.sweep[i] = a.sweep;
+    if (intensity) out.intensity[i] = static_cast<float>(a.intensity_sum * inv);
+  }
+}
+
+PointCloud sized_cloud(size_t n, bool intensity) {
+  PointCloud out;
+  out.xyz.resize(n);
+  out.time.resize(n);
+  out.sweep.resize(n);
+  if (intensity) out.intensity.resize(n);
+  return out;
+}
+}  // namespace
+
+PointCloud CentroidVoxelMap::cloud() const {
+  const Impl& m = *impl_;
+  PointCloud out = sized_cloud(m.count, m.has_intensity);
+  for (size_t c = 0; c < m.chunks.size(); ++c) {
+    const size_t first = c * kChunk;
+    fill_points(static_cast<const Acc*>(m.chunks[c].data()), std::min<size_t>(kChunk, m.count - first), first,
+                m.packer, m.has_intensity, out);
+  }
+  return out;
+}
+
+PointCloud CentroidVoxelMap::take_cloud() {
+  Impl& m = *impl_;
+  PointCloud out;
+  // Reserved, not resized: the cloud's pages are committed as it is filled, while the converted
+  // chunks are freed, so the map and the cloud are never both whole (the peak is about the larger).
+  out.xyz.reserve(m.count);
+  out.time.reserve(m.count);
+  out.sweep.reserve(m.count);
+  if (m.has_intensity) out.intensity.reserve(m.count);
+  m.index = detail::SlotTable();
+  m.keys = {};
+  m.hashes = {};
+  for (size_t c = 0; c < m.chunks.size(); ++c) {
+    const Acc* accs = static_cast<const Acc*>(m.chunks[c].data());
+    const size_t n = std::min<size_t>(kChunk, m.count - c * kChunk);
+    for (size_t j = 0; j < n; ++j) {
+      const Acc& a = accs[j];
+      const double inv = 1.0 / a.count;
+      out.xyz.push_back(m.packer.centre(a.key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * inv);
+      out.time.push_back(a.time_sum * inv);
+      out.sweep.push_back(a.sweep);
+      if (m.has_intensity) out.intensity.push_back(static_cast<float>(a.intensity_sum * inv));
+    }
+    m.chunks[c] = detail::ZeroedBuffer();
+  }
+  const double inv_voxel = m.packer.inv;
+  impl_ = std::make_unique<Impl>();
+  impl_->packer.inv = inv_voxel;
+  return out;
+}
 
 struct NearPointMap::Impl {
   double voxel_m, block_m;

@@ -3,7 +3,6 @@
 // of sweeps, so raw sweeps never have to be kept.
 #include <Eigen/Core>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <vector>
 
@@ -12,13 +11,10 @@
 namespace wearmap {
 
 // The output map: one centroid per voxel of edge voxel_m, with mean intensity, mean absolute time
-// and the index of the first sweep that reached the voxel. Bricks of 8^3 voxels not touched by the
-// last cold_after_adds add() calls are kept compacted (16 bytes a voxel: centroids to voxel/65534,
-// 0.31 um at 2 cm; times to 1 us; intensity to 1/65535 of the brick's largest) and expanded again when
-// a point lands in them (src/mapping/centroid_map.cpp).
+// and the index of the first sweep that reached the voxel.
 class CentroidVoxelMap {
  public:
-  explicit CentroidVoxelMap(double voxel_m, unsigned cold_after_adds = 64);
+  explicit CentroidVoxelMap(double voxel_m);
   ~CentroidVoxelMap();
   CentroidVoxelMap(CentroidVoxelMap&&) noexcept;
   CentroidVoxelMap& operator=(CentroidVoxelMap&&) noexcept;
@@ -27,13 +23,8 @@ class CentroidVoxelMap {
   void add(const std::vector<Eigen::Vector3d>& points, const std::vector<float>& intensity,
            const std::vector<double>& time_s, uint32_t sweep);
   size_t size() const;
-  size_t cold_voxels() const;  // voxels held in compacted bricks
   size_t memory_bytes() const;
-  // Deterministic order: bricks in the order they were first reached, voxels by local index.
-  PointCloud cloud() const;
-  // The same points in that order, in clouds of at most max_points (a whole brick per cloud): the
-  // map's files can be written without a whole PointCloud of it.
-  void for_each_chunk(size_t max_points, const std::function<void(const PointCloud&)>& f) const;
+  PointCloud cloud() const;  // deterministic order (first insertion)
   // The same cloud; the map is left empty, its memory freed while the cloud is filled (the peak
   // is about the larger of the two, not their sum).
   PointCloud take_cloud();
