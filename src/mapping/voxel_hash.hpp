@@ -4,7 +4,7 @@
 //
 // Why not std::unordered_map: a node per voxel (~60 bytes with the bucket array) and two dependent
 // cache misses per lookup. Here a table entry is 8 bytes (32-bit fingerprint of the key's hash +
-// 32-bit slot), linear probing, load <= 1/2; the caller keeps the full key in its slot record and
+// 32-bit slot), linear probing, load <= 1/2 (or as set); the caller keeps the full key in its slot record and
 // confirms a fingerprint match there (the record is touched anyway to accumulate the point).
 #include <sys/mman.h>
 
@@ -105,6 +105,9 @@ inline uint64_t mix64(uint64_t k) {  // splitmix64 finalizer: voxel keys are hig
 class SlotTable {
  public:
   static constexpr uint32_t kNone = 0xFFFFFFFFu;
+  // max_load_percent: the output map uses 75 (its table is the largest single block of a long walk,
+  // and its doubling, old + new table at once, was the 650 s walk's peak); the default is 50.
+  explicit SlotTable(unsigned max_load_percent = 50) : load_pct_(max_load_percent) {}
 
   // The slot of key, or kNone. key_of(slot) returns the full key stored by the caller.
   template <class KeyOf>
@@ -122,7 +125,7 @@ class SlotTable {
   // The slot of key; when absent, inserts it as new_slot (and sets *inserted).
   template <class KeyOf>
   uint32_t find_or_insert(uint64_t key, uint32_t new_slot, const KeyOf& key_of, bool* inserted) {
-    if (2 * (size_ + 1) > cap_) grow(key_of, size_ + 1);
+    if (100 * (size_ + 1) > load_pct_ * cap_) grow(key_of, size_ + 1);
     return find_or_insert_hashed(key, mix64(key), new_slot, key_of, inserted);
   }
 
@@ -148,7 +151,7 @@ class SlotTable {
   // Room for n keys in total without growing.
   template <class KeyOf>
   void reserve(size_t n, const KeyOf& key_of) {
-    if (2 * n > cap_) grow(key_of, n);
+    if (100 * n > load_pct_ * cap_) grow(key_of, n);
   }
 
   // Software prefetch of the first probe of hash h (batched inserts hide the memory latency: the
@@ -175,7 +178,7 @@ class SlotTable {
   template <class KeyOf>
   void grow(const KeyOf& key_of, size_t n) {
     size_t cap = cap_ == 0 ? 1024 : cap_ * 2;
-    while (2 * n > cap) cap *= 2;
+    while (100 * n > load_pct_ * cap) cap *= 2;
     ZeroedBuffer buf(cap * sizeof(uint64_t));
     uint64_t* fresh = static_cast<uint64_t*>(buf.data());
     const size_t mask = cap - 1;
@@ -192,6 +195,7 @@ class SlotTable {
     mask_ = mask;
   }
 
+  size_t load_pct_ = 50;
   ZeroedBuffer buf_;
   uint64_t* entries_ = nullptr;
   size_t cap_ = 0, size_ = 0, mask_ = 0;

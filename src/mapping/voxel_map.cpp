@@ -42,7 +42,7 @@ static_assert(size_t{kChunk} * sizeof(Acc) >= (size_t{4} << 20), "chunks must ta
 
 struct CentroidVoxelMap::Impl {
   KeyPacker packer;
-  detail::SlotTable index;  // key -> slot (insertion order)
+  detail::SlotTable index{75};  // key -> slot (insertion order); load <= 3/4: see SlotTable
   std::vector<detail::ZeroedBuffer> chunks;
   size_t count = 0;
   bool has_intensity = false;
