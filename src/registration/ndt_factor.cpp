@@ -121,6 +121,14 @@ struct Batch {
 };
 thread_local Batch tl_batch;
 
+// Points staged for gathering: their rotated and moved positions and voxel keys.
+constexpr int kStage = 16;
+struct Stage {
+  alignas(32) double y[3][kStage], q[3][kStage];
+  alignas(32) uint64_t key[kStage];
+  int n = 0, pos = 0;
+};
+
 WEARMAP_INLINE v4d load4(const double* p) { return *reinterpret_cast<const v4d*>(p); }
 WEARMAP_INLINE void store4(double* p, v4d v) { *reinterpret_cast<v4d*>(p) = v; }
 
@@ -132,17 +140,52 @@ struct Kernel {
   uint64_t offset_keys[27];
   bool full;
 
-  // Appends the pairs of point y (+ t) to b: candidates from the voxel's neighbour list in the usual
+  // Stages points first..first+n-1: y = R p, q = y + t and the packed key of q's voxel (kEmpty when
+  // out of the key range), four points per vector operation (the scalar floor and packing per
+  // point were ~20% of an alignment's instructions). Floor and the conversion to integers use the
+  // magic-number trick: M = 1.5 * 2^52 and |v| < 2^51 put v + M in [2^52, 2^53), where doubles
+  // are the integers, so (v + M) - M is v rounded to the nearest integer and the low bits of v + M
+  // minus those of M are that integer.
+  WEARMAP_INLINE void stage(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t first, int n,
+                            Stage& st) const {
+    constexpr double kMagic = 6755399441055744.0, kLimit = NdtMap::Impl::kBias - 2;  // 1.5 * 2^52
+    const v4d magic = {kMagic, kMagic, kMagic, kMagic}, one = {1.0, 1.0, 1.0, 1.0};
+    const v4d biased = magic + double(NdtMap::Impl::kBias);
+    const v4i magic_bits = (v4i)magic, empty = {-1, -1, -1, -1};
+    for (int k = 0; k < n; k += 4) {
+      alignas(32) double in[3][4];  // four points, transposed
+      for (int l = 0; l < 4; ++l) {
+        const Eigen::Vector3d& pt = source[first + size_t(std::min(k + l, n - 1))];
+        in[0][l] = pt.x(), in[1][l] = pt.y(), in[2][l] = pt.z();
+      }
+      const v4d p[3] = {load4(in[0]), load4(in[1]), load4(in[2])};
+      v4i ok = ~v4i{};
+      v4i ix[3];
+      for (int a = 0; a < 3; ++a) {
+        const v4d y = R(a, 0) * p[0] + R(a, 1) * p[1] + R(a, 2) * p[2];
+        const v4d q = y + t(a);
+        store4(st.y[a] + k, y), store4(st.q[a] + k, q);
+        v4d f = q * map.inv_resolution;
+        const v4i within = (f < kLimit) & (f > -kLimit);  // false for NaN
+        ok &= within;
+        f = within ? f : 0.0;
+        const v4d r = (f + magic) - magic;             // nearest integer
+        const v4d fl = r - (v4d)((v4i)one & (r > f));  // floor
+        ix[a] = (v4i)(fl + biased) - magic_bits;       // floor + kBias, in [0, 2^21)
+      }
+      const v4i key = (ix[0] << 42) | (ix[1] << 21) | ix[2];
+      const v4i masked = ok ? key : empty;
+      for (int l = 0; l < 4; ++l) st.key[k + l] = uint64_t(masked[l]);
+    }
+    st.n = n, st.pos = 0;
+  }
+
+  // Appends the pairs of staged point k to b: candidates from the voxel's neighbour list in the usual
   // case (the point lies in a mapped voxel), else (an empty voxel next to mapped ones) by lookups.
-  WEARMAP_INLINE void gather(const Eigen::Vector3d& y, const Eigen::Vector3d& t, Batch& b) const {
-    const Eigen::Vector3d q = y + t;
-    const double f[3] = {q.x() * map.inv_resolution, q.y() * map.inv_resolution, q.z() * map.inv_resolution};
-    constexpr double kLimit = NdtMap::Impl::kBias - 2;
+  WEARMAP_INLINE void gather(const Stage& st, int k, Batch& b) const {
     const int pt = b.points++;
-    if (!(std::abs(f[0]) < kLimit && std::abs(f[1]) < kLimit && std::abs(f[2]) < kLimit)) return;
-    int cell[3];
-    for (int a = 0; a < 3; ++a) cell[a] = int(f[a]) - (f[a] < int(f[a]));  // floor
-    const uint64_t key = NdtMap::Impl::pack(Eigen::Vector3i(cell[0], cell[1], cell[2]));
+    const uint64_t key = st.key[k];
+    if (key == NdtMap::Impl::kEmpty) return;
     int32_t candidates[27];
     int n = 0;
     if (const NdtMap::Impl::Slot* slot = map.find_slot(key)) {
@@ -161,10 +204,21 @@ struct Kernel {
       if (gi < 0) continue;
       const NdtGaussian& G = map.gaussians[gi];
       const int j = b.n++;
-      for (int a = 0; a < 3; ++a) b.y[a][j] = y(a), b.x[a][j] = q(a) - G.mean(a);
+      for (int a = 0; a < 3; ++a) b.y[a][j] = st.y[a][k], b.x[a][j] = st.q[a][k] - G.mean(a);
       for (int a = 0; a < 6; ++a) b.u[a][j] = G.icov[a];
       b.gi[j] = gi;
       b.point[j] = pt;
+    }
+  }
+
+  // Fills b with the pairs of points i, i+1, ... (staged kStage at a time; a stage may carry over
+  // into the next batch) until b is nearly full or the chunk ends.
+  WEARMAP_INLINE void fill(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t& i, size_t end,
+                           Stage& st, Batch& b) const {
+    b.n = b.points = 0;
+    for (; i < end && b.n < kBatch; ++i) {
+      if (st.pos == st.n) stage(R, t, i, int(std::min<size_t>(kStage, end - i)), st);
+      gather(st, st.pos++, b);
     }
   }
 
@@ -203,9 +257,9 @@ struct Kernel {
   WEARMAP_HOT_CLONES void cost_chunk(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t begin,
                                      size_t end, Linearization& acc) const {
     Batch& b = tl_batch;
+    Stage st;
     for (size_t i = begin; i < end;) {
-      b.n = b.points = 0;
-      for (; i < end && b.n < kBatch; ++i) gather(R * source[i], t, b);
+      fill(R, t, i, end, st, b);
       evaluate(b, acc);
     }
   }
@@ -221,9 +275,9 @@ struct Kernel {
     for (auto& v : r) v = zero;
     const double w_scale = -k.d1 * k.d2;  // w = -d1 d2 e > 0
     const double wd_scale = w_scale * k.d2;
+    Stage st;
     for (size_t i = begin; i < end;) {
-      b.n = b.points = 0;
-      for (; i < end && b.n < kBatch; ++i) gather(R * source[i], t, b);
+      fill(R, t, i, end, st, b);
       evaluate(b, acc);
       for (int j = 0; j < b.n; ++j) {  // moments: a scatter to the pair's Gaussian
         if (b.e[j] == 0.0) continue;
