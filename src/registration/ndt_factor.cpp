@@ -118,8 +118,14 @@ struct Batch {
   alignas(32) double y[3][kBatchCap], x[3][kBatchCap], u[6][kBatchCap], c[3][kBatchCap], e[kBatchCap];
   int32_t gi[kBatchCap], point[kBatchCap];
   int n = 0, points = 0;
+  uint64_t last_key = NdtMap::Impl::kEmpty;  // the last looked-up voxel and its slot
+  const NdtMap::Impl::Slot* last_slot = nullptr;
 };
 thread_local Batch tl_batch;
+
+// Stands in for a missing Gaussian: 1e30 m away with unit inverse covariance, so exp(-d2/2 x^T C x)
+// is exactly 0 for any point within the key range (|q| < 2^20 voxels), and x^T C x (~3e60) stays finite.
+const NdtGaussian kNoGaussian{Eigen::Vector3d(1e30, 1e30, 1e30), {1, 0, 0, 1, 0, 1}};
 
 // Points staged for gathering: their rotated and moved positions and voxel keys.
 constexpr int kStage = 16;
@@ -147,7 +153,7 @@ struct Kernel {
   // are the integers, so (v + M) - M is v rounded to the nearest integer and the low bits of v + M
   // minus those of M are that integer.
   WEARMAP_INLINE void stage(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t first, int n,
-                            Stage& st) const {
+                            double* const y_out[3], double* const q_out[3], uint64_t* key_out) const {
     constexpr double kMagic = 6755399441055744.0, kLimit = NdtMap::Impl::kBias - 2;  // 1.5 * 2^52
     const v4d magic = {kMagic, kMagic, kMagic, kMagic}, one = {1.0, 1.0, 1.0, 1.0};
     const v4d biased = magic + double(NdtMap::Impl::kBias);
@@ -164,7 +170,7 @@ struct Kernel {
       for (int a = 0; a < 3; ++a) {
         const v4d y = R(a, 0) * p[0] + R(a, 1) * p[1] + R(a, 2) * p[2];
         const v4d q = y + t(a);
-        store4(st.y[a] + k, y), store4(st.q[a] + k, q);
+        store4(y_out[a] + k, y), store4(q_out[a] + k, q);
         v4d f = q * map.inv_resolution;
         const v4i within = (f < kLimit) & (f > -kLimit);  // false for NaN
         ok &= within;
@@ -175,9 +181,8 @@ struct Kernel {
       }
       const v4i key = (ix[0] << 42) | (ix[1] << 21) | ix[2];
       const v4i masked = ok ? key : empty;
-      for (int l = 0; l < 4; ++l) st.key[k + l] = uint64_t(masked[l]);
+      for (int l = 0; l < 4; ++l) key_out[k + l] = uint64_t(masked[l]);
     }
-    st.n = n, st.pos = 0;
   }
 
   // Appends the pairs of staged point k to b: candidates from the voxel's neighbour list in the usual
@@ -188,7 +193,9 @@ struct Kernel {
     if (key == NdtMap::Impl::kEmpty) return;
     int32_t candidates[27];
     int n = 0;
-    if (const NdtMap::Impl::Slot* slot = map.find_slot(key)) {
+    // Consecutive points often share a voxel (the source is voxel-filtered, so spatially sorted).
+    if (key != b.last_key) b.last_key = key, b.last_slot = map.find_slot(key);
+    if (const NdtMap::Impl::Slot* slot = b.last_slot) {
       if (num_offsets == 1) {
         candidates[n++] = slot->gaussian;
       } else {
@@ -217,9 +224,43 @@ struct Kernel {
                            Stage& st, Batch& b) const {
     b.n = b.points = 0;
     for (; i < end && b.n < kBatch; ++i) {
-      if (st.pos == st.n) stage(R, t, i, int(std::min<size_t>(kStage, end - i)), st);
+      if (st.pos == st.n) {
+        st.n = int(std::min<size_t>(kStage, end - i)), st.pos = 0;
+        double* const y[3] = {st.y[0], st.y[1], st.y[2]};
+        double* const q[3] = {st.q[0], st.q[1], st.q[2]};
+        stage(R, t, i, st.n, y, q, st.key);
+      }
       gather(st, st.pos++, b);
     }
+  }
+
+  // One neighbour: pair j is point j of the batch, so the points are staged straight into it and
+  // x = q - mean is formed in place. A point without a Gaussian gets kNoGaussian, whose weight is
+  // exactly 0 (its exponent is far beyond kMaxExponent), so every later loop skips it unchanged.
+  WEARMAP_INLINE void fill1(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t& i, size_t end,
+                            Batch& b) const {
+    const int n = int(std::min<size_t>(kBatch, end - i));
+    double* const y[3] = {b.y[0], b.y[1], b.y[2]};
+    double* const x[3] = {b.x[0], b.x[1], b.x[2]};
+    alignas(32) uint64_t keys[kBatchCap];
+    stage(R, t, i, n, y, x, keys);
+    for (int j = 0; j < n; ++j) {
+      const uint64_t key = keys[j];
+      if (key == NdtMap::Impl::kEmpty)  // out of range or NaN: finite values, weight 0
+        for (int a = 0; a < 3; ++a) b.y[a][j] = b.x[a][j] = 0.0;
+      if (key != b.last_key) {
+        b.last_key = key;
+        b.last_slot = key == NdtMap::Impl::kEmpty ? nullptr : map.find_slot(key);
+      }
+      const int gi = b.last_slot ? b.last_slot->gaussian : -1;
+      const NdtGaussian& G = gi >= 0 ? map.gaussians[gi] : kNoGaussian;
+      for (int a = 0; a < 3; ++a) b.x[a][j] -= G.mean(a);
+      for (int a = 0; a < 6; ++a) b.u[a][j] = G.icov[a];
+      b.gi[j] = gi;
+      b.point[j] = j;
+    }
+    b.n = b.points = n;
+    i += size_t(n);
   }
 
   // c = C x, e = exp(-d2/2 x^T c) (0 beyond kMaxExponent and in the padding), four pairs at a time;
@@ -257,9 +298,13 @@ struct Kernel {
   WEARMAP_HOT_CLONES void cost_chunk(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t begin,
                                      size_t end, Linearization& acc) const {
     Batch& b = tl_batch;
+    b.last_key = NdtMap::Impl::kEmpty;
     Stage st;
     for (size_t i = begin; i < end;) {
-      fill(R, t, i, end, st, b);
+      if (num_offsets == 1)
+        fill1(R, t, i, end, b);
+      else
+        fill(R, t, i, end, st, b);
       evaluate(b, acc);
     }
   }
@@ -270,6 +315,7 @@ struct Kernel {
     if (sc.moments.size() < map.gaussians.size()) sc.moments.resize(map.gaussians.size());
     Moments* moments = sc.moments.data();
     Batch& b = tl_batch;
+    b.last_key = NdtMap::Impl::kEmpty;  // the map may have changed since the last call
     const v4d zero = {0, 0, 0, 0};
     v4d r[21];  // rank-one part, upper triangle of the 6x6 row by row, per lane
     for (auto& v : r) v = zero;
@@ -277,7 +323,10 @@ struct Kernel {
     const double wd_scale = w_scale * k.d2;
     Stage st;
     for (size_t i = begin; i < end;) {
-      fill(R, t, i, end, st, b);
+      if (num_offsets == 1)
+        fill1(R, t, i, end, b);
+      else
+        fill(R, t, i, end, st, b);
       evaluate(b, acc);
       for (int j = 0; j < b.n; ++j) {  // moments: a scatter to the pair's Gaussian
         if (b.e[j] == 0.0) continue;

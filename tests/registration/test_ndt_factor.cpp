@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "../../src/registration/ndt_map_impl.hpp"
 #include "scenes.hpp"
@@ -83,6 +84,38 @@ TEST(NdtFactor, HessianAndScoreMatchBruteForce) {
       EXPECT_NEAR(r.score, b.cost, 1e-9 * std::abs(b.cost)) << what;
       EXPECT_GT(b.H.norm(), 0.0) << what;
     }
+}
+
+// Points that cannot hit a Gaussian (NaN, infinite, beyond the key range, or in empty space) add
+// exactly nothing: H, score and result equal those of the clean cloud up to summation order, for
+// every neighbour mode (the 1-neighbour batch gives such points a zero-weight stand-in Gaussian).
+TEST(NdtFactor, NonFiniteAndFarPointsContributeNothing) {
+  const test::Scene scene = test::room_scene();
+  const auto target = test::sample_scene(scene, 30.0, 0.003, 25);
+  const Eigen::Isometry3d T_true = pose_from_xyz_rpy_deg({0.2, 0.1, 0.0}, {1, 1, -5});
+  const auto clean = test::transform(T_true.inverse(), test::sample_scene(scene, 30.0, 0.003, 26));
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d junk[] = {{nan, 0, 0}, {0, inf, 0}, {0, 0, -inf}, {1e7, 0, 0}, {0, -1e7, 3}, {1e5, 2e5, 0}};
+  std::vector<Eigen::Vector3d> dirty;
+  for (size_t i = 0; i < clean.size(); ++i) {
+    dirty.push_back(clean[i]);
+    if (i % 7 == 0) dirty.push_back(junk[(i / 7) % 6]);
+  }
+  NdtMap map({0.7, 5, 1e-2});
+  map.add(target);
+  for (int neighbors : {1, 7, 27}) {
+    RegistrationSettings s;
+    s.neighbors = neighbors;
+    s.max_iterations = 3;
+    const RegistrationResult a = align_ndt(map, clean, Eigen::Isometry3d::Identity(), s);
+    const RegistrationResult b = align_ndt(map, dirty, Eigen::Isometry3d::Identity(), s);
+    const std::string what = "neighbors " + std::to_string(neighbors);
+    ASSERT_TRUE(b.H.allFinite()) << what;
+    EXPECT_LT((a.H - b.H).norm(), 1e-9 * a.H.norm()) << what;
+    EXPECT_NEAR(a.score, b.score, 1e-9 * std::abs(a.score)) << what;
+    EXPECT_EQ(a.num_correspondences, b.num_correspondences) << what;
+    EXPECT_LT((a.T_target_source.matrix() - b.T_target_source.matrix()).norm(), 1e-9) << what;
+  }
 }
 
 // The returned rotation is orthonormal to rounding (steps are re-orthonormalized, not just chained).
