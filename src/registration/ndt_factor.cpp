@@ -65,50 +65,60 @@ struct Scratch {
 };
 thread_local Scratch tl_scratch;
 
+// Upper triangle of the 6x6 row by row (the order of the rank-one accumulators too).
+template <class T>
+struct FoldAcc {
+  T H[21], g[6];
+};
+constexpr int upper(int p, int q) { return p * 6 - p * (p - 1) / 2 + (q - p); }
+
 // Adds the moment terms of one Gaussian (mean mu, icov u) to acc: H_vv += s0 C, H_wv += [s1]x C,
 // H_ww += sum w [y]x C [y]x^T, g_v += C (s1 + s0 d), g_w += sum w y x C y + s1 x C d with d = t - mu,
 // and for the full Hessian the second-order part (P + P^T)/2 - tr(P) I, P = (s2 + s1 d^T) C.
-void fold(const Moments& m, const NdtGaussian& G, const Eigen::Vector3d& t, bool full, Linearization& acc) {
-  const double* u = G.icov;
-  const double cxx = u[0], cxy = u[1], cxz = u[2], cyy = u[3], cyz = u[4], czz = u[5];
-  const double s00 = m.s2[0], s01 = m.s2[1], s02 = m.s2[2], s11 = m.s2[3], s12 = m.s2[4], s22 = m.s2[5];
-  const double* s1 = m.s1;
-  Matrix6d& H = acc.H;
-  H(0, 0) += cyy * s22 - 2 * cyz * s12 + czz * s11;
-  H(0, 1) += -cxy * s22 + cxz * s12 + cyz * s02 - czz * s01;
-  H(0, 2) += cxy * s12 - cxz * s11 - cyy * s02 + cyz * s01;
-  H(1, 1) += cxx * s22 - 2 * cxz * s02 + czz * s00;
-  H(1, 2) += -cxx * s12 + cxy * s02 + cxz * s01 - cyz * s00;
-  H(2, 2) += cxx * s11 - 2 * cxy * s01 + cyy * s00;
-  const double Cm[3][3] = {{cxx, cxy, cxz}, {cxy, cyy, cyz}, {cxz, cyz, czz}};
+// T is double or v4d (four Gaussians per lane set); the arithmetic is the same either way.
+template <class T>
+WEARMAP_INLINE void fold(const T& s0, const T* s1, const T* s2, const T* mean, const T* u, const double* t,
+                         bool full, FoldAcc<T>& acc) {
+  const T cxx = u[0], cxy = u[1], cxz = u[2], cyy = u[3], cyz = u[4], czz = u[5];
+  const T s00 = s2[0], s01 = s2[1], s02 = s2[2], s11 = s2[3], s12 = s2[4], s22 = s2[5];
+  T* H = acc.H;
+  H[upper(0, 0)] += cyy * s22 - 2 * cyz * s12 + czz * s11;
+  H[upper(0, 1)] += -cxy * s22 + cxz * s12 + cyz * s02 - czz * s01;
+  H[upper(0, 2)] += cxy * s12 - cxz * s11 - cyy * s02 + cyz * s01;
+  H[upper(1, 1)] += cxx * s22 - 2 * cxz * s02 + czz * s00;
+  H[upper(1, 2)] += -cxx * s12 + cxy * s02 + cxz * s01 - cyz * s00;
+  H[upper(2, 2)] += cxx * s11 - 2 * cxy * s01 + cyy * s00;
+  const T Cm[3][3] = {{cxx, cxy, cxz}, {cxy, cyy, cyz}, {cxz, cyz, czz}};
   for (int j = 0; j < 3; ++j) {  // [s1]x C, column j = s1 x C_j
-    H(0, 3 + j) += s1[1] * Cm[2][j] - s1[2] * Cm[1][j];
-    H(1, 3 + j) += s1[2] * Cm[0][j] - s1[0] * Cm[2][j];
-    H(2, 3 + j) += s1[0] * Cm[1][j] - s1[1] * Cm[0][j];
+    H[upper(0, 3 + j)] += s1[1] * Cm[2][j] - s1[2] * Cm[1][j];
+    H[upper(1, 3 + j)] += s1[2] * Cm[0][j] - s1[0] * Cm[2][j];
+    H[upper(2, 3 + j)] += s1[0] * Cm[1][j] - s1[1] * Cm[0][j];
   }
-  H(3, 3) += m.s0 * cxx, H(3, 4) += m.s0 * cxy, H(3, 5) += m.s0 * cxz;
-  H(4, 4) += m.s0 * cyy, H(4, 5) += m.s0 * cyz, H(5, 5) += m.s0 * czz;
-  const Eigen::Vector3d d = t - G.mean;
-  Eigen::Vector3d Cd, e;  // C d, and s1 + s0 d
+  H[upper(3, 3)] += s0 * cxx, H[upper(3, 4)] += s0 * cxy, H[upper(3, 5)] += s0 * cxz;
+  H[upper(4, 4)] += s0 * cyy, H[upper(4, 5)] += s0 * cyz, H[upper(5, 5)] += s0 * czz;
+  T d[3], Cd[3], e[3];  // d = t - mu, C d, and s1 + s0 d
+  for (int i = 0; i < 3; ++i) d[i] = t[i] - mean[i];
   for (int i = 0; i < 3; ++i) {
-    Cd(i) = Cm[i][0] * d.x() + Cm[i][1] * d.y() + Cm[i][2] * d.z();
-    e(i) = s1[i] + m.s0 * d(i);
+    Cd[i] = Cm[i][0] * d[0] + Cm[i][1] * d[1] + Cm[i][2] * d[2];
+    e[i] = s1[i] + s0 * d[i];
   }
-  acc.g(0) += -cxy * s02 + cxz * s01 + cyz * (s11 - s22) + (czz - cyy) * s12 + s1[1] * Cd.z() - s1[2] * Cd.y();
-  acc.g(1) += cxy * s12 + cxz * (s22 - s00) - cyz * s01 + (cxx - czz) * s02 + s1[2] * Cd.x() - s1[0] * Cd.z();
-  acc.g(2) += cxy * (s00 - s11) - cxz * s12 + cyz * s02 + (cyy - cxx) * s01 + s1[0] * Cd.y() - s1[1] * Cd.x();
-  for (int i = 0; i < 3; ++i) acc.g(3 + i) += Cm[i][0] * e.x() + Cm[i][1] * e.y() + Cm[i][2] * e.z();
+  acc.g[0] += -cxy * s02 + cxz * s01 + cyz * (s11 - s22) + (czz - cyy) * s12 + s1[1] * Cd[2] - s1[2] * Cd[1];
+  acc.g[1] += cxy * s12 + cxz * (s22 - s00) - cyz * s01 + (cxx - czz) * s02 + s1[2] * Cd[0] - s1[0] * Cd[2];
+  acc.g[2] += cxy * (s00 - s11) - cxz * s12 + cyz * s02 + (cyy - cxx) * s01 + s1[0] * Cd[1] - s1[1] * Cd[0];
+  for (int i = 0; i < 3; ++i) acc.g[3 + i] += Cm[i][0] * e[0] + Cm[i][1] * e[1] + Cm[i][2] * e[2];
   if (!full) return;
-  const double S[3][3] = {{s00, s01, s02}, {s01, s11, s12}, {s02, s12, s22}};
-  double A[3][3];  // s2 + s1 d^T
+  const T S[3][3] = {{s00, s01, s02}, {s01, s11, s12}, {s02, s12, s22}};
+  T A[3][3];  // s2 + s1 d^T
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) A[i][j] = S[i][j] + s1[i] * d(j);
-  double P[3][3];
+    for (int j = 0; j < 3; ++j) A[i][j] = S[i][j] + s1[i] * d[j];
+  T P[3][3];
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) P[i][j] = A[i][0] * Cm[0][j] + A[i][1] * Cm[1][j] + A[i][2] * Cm[2][j];
-  const double tr = P[0][0] + P[1][1] + P[2][2];
-  for (int i = 0; i < 3; ++i)
-    for (int j = i; j < 3; ++j) H(i, j) += 0.5 * (P[i][j] + P[j][i]) - (i == j ? tr : 0.0);
+  const T tr = P[0][0] + P[1][1] + P[2][2];
+  for (int i = 0; i < 3; ++i) {
+    H[upper(i, i)] += P[i][i] - tr;
+    for (int j = i + 1; j < 3; ++j) H[upper(i, j)] += 0.5 * (P[i][j] + P[j][i]);
+  }
 }
 
 // A batch of (point, Gaussian) pairs in structure-of-arrays form, so that the per-pair algebra
@@ -294,6 +304,39 @@ struct Kernel {
     }
   }
 
+  // Folds the moments of the Gaussians the chunk touched into acc, four Gaussians per lane set
+  // (the last set padded with empty moments, which add exactly 0), and clears them.
+  WEARMAP_INLINE void fold_touched(const Eigen::Vector3d& t, Linearization& acc) const {
+    Scratch& sc = tl_scratch;
+    const v4d zero = {0, 0, 0, 0};
+    FoldAcc<v4d> f;
+    for (auto& v : f.H) v = zero;
+    for (auto& v : f.g) v = zero;
+    const double tt[3] = {t.x(), t.y(), t.z()};
+    const Moments empty;
+    for (size_t i = 0; i < sc.touched.size(); i += 4) {
+      alignas(32) double in[19][4];  // s0, s1 (3), s2 (6), mean (3), icov (6) of four Gaussians
+      for (int l = 0; l < 4; ++l) {
+        const bool real = i + l < sc.touched.size();
+        const int gi = sc.touched[real ? i + l : i];
+        const Moments& m = real ? sc.moments[gi] : empty;
+        const NdtGaussian& G = map.gaussians[gi];
+        in[0][l] = m.s0;
+        for (int a = 0; a < 3; ++a) in[1 + a][l] = m.s1[a], in[10 + a][l] = G.mean(a);
+        for (int a = 0; a < 6; ++a) in[4 + a][l] = m.s2[a], in[13 + a][l] = G.icov[a];
+      }
+      v4d v[19];
+      for (int a = 0; a < 19; ++a) v[a] = load4(in[a]);
+      const v4d &s0 = v[0], *s1 = v + 1, *s2 = v + 4, *mean = v + 10, *u = v + 13;
+      fold(s0, s1, s2, mean, u, tt, full, f);
+    }
+    for (const int gi : sc.touched) sc.moments[gi] = Moments{};
+    sc.touched.clear();
+    for (int p = 0, n = 0; p < 6; ++p)
+      for (int q = p; q < 6; ++q, ++n) acc.H(p, q) += (f.H[n][0] + f.H[n][1]) + (f.H[n][2] + f.H[n][3]);
+    for (int p = 0; p < 6; ++p) acc.g(p) += (f.g[p][0] + f.g[p][1]) + (f.g[p][2] + f.g[p][3]);
+  }
+
   // Point score -d1 exp(-d2/2 x^T C x) (eq. 6.9); we minimize its negative: cost d1 e (d1 < 0).
   WEARMAP_HOT_CLONES void cost_chunk(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t begin,
                                      size_t end, Linearization& acc) const {
@@ -357,11 +400,7 @@ struct Kernel {
     int n = 0;
     for (int p = 0; p < 6; ++p)
       for (int q = p; q < 6; ++q, ++n) acc.H(p, q) += (r[n][0] + r[n][1]) + (r[n][2] + r[n][3]);
-    for (const int gi : sc.touched) {
-      fold(moments[gi], map.gaussians[gi], t, full, acc);
-      moments[gi] = Moments{};
-    }
-    sc.touched.clear();
+    fold_touched(t, acc);
   }
 };
 
