@@ -42,8 +42,9 @@ struct NdtConstants {
 // The two chunk loops are compiled twice, for x86-64-v3 (AVX2 + FMA) and the baseline, and picked
 // at load time by the CPU (GCC function multi-versioning; Eigen's data layout is that of the
 // baseline build in both, so no ABI mix). With the moments, the neighbour lists and the batches,
-// callgrind counts 43.9 M instructions per hdl32 alignment with 1 neighbour (was 103 M) and 104.6 M
-// with 7 (was 206 M).
+// callgrind counted 43.9 M instructions per hdl32 alignment with 1 neighbour (was 103 M) and 104.6 M
+// with 7 (was 206 M) in session 2; with the staged points, the one-neighbour batches and the vector
+// fold, 41.0 M with 1 and 52.4 M with 7 (incl. the warm-up) in session 4 (BENCHMARK.md).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(WEARMAP_NO_CLONES)
 #define WEARMAP_HOT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
@@ -468,6 +469,7 @@ RegistrationResult align_ndt(const NdtMap& target, const std::vector<Eigen::Vect
   warm.translation_eps_m *= s.warmup_eps_factor;
   warm.rotation_eps_rad *= s.warmup_eps_factor;
   warm.max_iterations = s.max_iterations / 2;  // both stages together stay within max_iterations
+  warm.lambda_decrease = s.warmup_lambda_decrease;
   const RegistrationResult coarse = align_ndt_stage(target, thinned, T_init, warm);
   RegistrationSettings fine = s;
   fine.max_iterations = s.max_iterations - coarse.iterations;

@@ -77,6 +77,7 @@ RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationS
   if (s.max_iterations < 1) throw usage_error("max_iterations", "must be >= 1");
   if (!(s.translation_eps_m > 0) || !(s.rotation_eps_rad > 0))
     throw usage_error("translation_eps_m/rotation_eps_rad", "must be positive");
+  if (!(s.lambda_decrease > 0.0 && s.lambda_decrease < 1.0)) throw usage_error("lambda_decrease", "must be in (0, 1)");
   const auto t0 = std::chrono::steady_clock::now();
   const bool four_dof = s.prior.enabled && s.prior.fix_roll_pitch;
   RegistrationResult res;
@@ -139,7 +140,7 @@ RegistrationResult optimize(const Eigen::Isometry3d& T_init, const RegistrationS
       }
       T = T_new, lin = std::move(lin_new), data_cost = data_cost_new;
       if (final_if_accepted) converged = true;
-      lambda = std::max(lambda * 0.1, 1e-8);
+      lambda = std::max(lambda * s.lambda_decrease, 1e-8);
     } else {
       lambda *= 10.0;
       if (small) converged = true;

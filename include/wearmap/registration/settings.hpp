@@ -41,14 +41,21 @@ struct RegistrationSettings {
   // convergence; when the full solve finds a barely constrained translation (smallest / largest
   // eigenvalue of the Hessian's translation block < warmup_min_conditioning) it is redone from
   // the initial guess without the warm-up (iterations then count all three solves). 0 points: off.
+  // The warm-up starts far from the optimum, where the full Hessian is often indefinite and the
+  // damping high; lowering lambda more slowly there (x0.3 instead of x0.1 per accepted step) took
+  // 15-26% fewer instructions on the hdl32 pair (BENCHMARK.md).
   int warmup_points = 2000;
   double warmup_eps_factor = 10.0;
   double warmup_min_conditioning = 0.07;
+  double warmup_lambda_decrease = 0.3;
   // ICP baselines
   double max_correspondence_m = 1.0;
   int normal_neighbors = 10;      // point-to-plane: k for target normals
   // Optimizer and termination: stop when the step is below BOTH thresholds.
   int max_iterations = 40;
+  // Levenberg-Marquardt: lambda is multiplied by this after an accepted step (by 10 after a
+  // rejected one or a damped matrix that is not positive definite).
+  double lambda_decrease = 0.1;
   double translation_eps_m = 1e-3;  // 1 mm: far below LiDAR registration accuracy
   double rotation_eps_rad = 1e-4;   // 0.006 deg
   int num_threads = 1;
