@@ -10,7 +10,9 @@
 // none), maintained incrementally, so that a 7- or 27-neighbour search costs one hash lookup.
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -63,8 +65,15 @@ struct NdtMap::Impl {
   }
   size_t home(uint64_t key) const { return size_t((key * 0x9E3779B97F4A7C15ull) >> shift); }
 
+  // Voxel of p; coordinates beyond +-2^30 voxels (and NaN) come out as INT_MIN / INT_MAX, which
+  // in_range rejects. An inline floor: std::floor is a libm call in the baseline x86-64 build.
+  static int floor_int(double v) {
+    if (!(std::abs(v) < 1073741824.0)) return v > 0 ? std::numeric_limits<int>::max() : std::numeric_limits<int>::min();
+    const int i = int(v);  // truncates toward zero
+    return i - (v < double(i));
+  }
   Eigen::Vector3i coord_of(const Eigen::Vector3d& p) const {
-    return (p * inv_resolution).array().floor().cast<int>();
+    return {floor_int(p.x() * inv_resolution), floor_int(p.y() * inv_resolution), floor_int(p.z() * inv_resolution)};
   }
   Eigen::Vector3d centre_of(const Eigen::Vector3i& c) const {
     return (c.cast<double>().array() + 0.5) * settings.resolution_m;
