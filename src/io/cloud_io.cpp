@@ -19,6 +19,7 @@
 #include "format_readers.hpp"
 #include "wearmap/core/atomic_file.hpp"
 #include "wearmap/core/error.hpp"
+#include "wearmap/core/rounding.hpp"
 
 namespace wearmap {
 namespace io {
@@ -54,7 +55,7 @@ std::string lower(std::string s) {
 template <typename T>
 T clamp_round(double v) {
   if (!(v == v)) return T{0};
-  v = std::round(v);
+  v = round_half_away(v);  // std::round without the libm call (once per point and column)
   if (v <= static_cast<double>(std::numeric_limits<T>::lowest())) return std::numeric_limits<T>::lowest();
   if (v >= static_cast<double>(std::numeric_limits<T>::max())) return std::numeric_limits<T>::max();
   return static_cast<T>(v);
