@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <limits>
 
 #include "scenes.hpp"
+#include "wearmap/core/error.hpp"
 #include "wearmap/core/pose.hpp"
 #include "wearmap/registration/registration.hpp"
 
@@ -45,6 +47,21 @@ TEST(Convergence, MaxIterationsIsNotConverged) {
   const RegistrationResult r = align(p.target, p.source, Eigen::Isometry3d::Identity(), s);
   EXPECT_EQ(r.iterations, 2);
   EXPECT_FALSE(r.converged);
+}
+
+// The damping schedule is validated, and a slower lambda decrease still converges to the same pose.
+TEST(Convergence, LambdaDecreaseIsValidatedAndConverges) {
+  const RoomPair p = room_pair(pose_from_xyz_rpy_deg({0.3, 0.1, 0}, {0, 0, 5}));
+  RegistrationSettings s;
+  for (double bad : {0.0, 1.0, -0.1, std::numeric_limits<double>::quiet_NaN()}) {
+    s.lambda_decrease = bad;
+    EXPECT_THROW(align(p.target, p.source, Eigen::Isometry3d::Identity(), s), Error) << bad;
+  }
+  s.lambda_decrease = 0.3;
+  const RegistrationResult r = align(p.target, p.source, Eigen::Isometry3d::Identity(), s);
+  EXPECT_TRUE(r.converged);
+  EXPECT_LT(translation_error_m(r.T_target_source, p.T_true), 0.005);
+  EXPECT_LT(rotation_error_deg(r.T_target_source, p.T_true), 0.05);
 }
 
 // With the thinned warm-up stage (a room of >= 2 * warmup_points points): both stages together stay

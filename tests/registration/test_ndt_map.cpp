@@ -1,6 +1,8 @@
 // NdtMap against brute force: voxel statistics, Gaussians, incremental add, bounded map.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <Eigen/Eigenvalues>
 #include <map>
 #include <random>
@@ -148,6 +150,10 @@ TEST(NdtMap, RejectsBadSettingsAndFarPoints) {
   EXPECT_THROW(NdtMap({1.0, 2, 1e-2}), Error);
   NdtMap map({0.3, 5, 1e-2});
   EXPECT_THROW(map.add({Eigen::Vector3d(1e6, 0, 0)}), Error);  // beyond 2^20 voxels of 0.3 m
+  EXPECT_THROW(map.add({Eigen::Vector3d(0, -1e300, 0)}), Error);  // beyond int: no undefined cast
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  map.add({Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(0, 0, nan)});  // skipped
+  EXPECT_EQ(map.num_voxels(), 0u);
 }
 
 }  // namespace
