@@ -42,8 +42,9 @@ struct NdtConstants {
 // The two chunk loops are compiled twice, for x86-64-v3 (AVX2 + FMA) and the baseline, and picked
 // at load time by the CPU (GCC function multi-versioning; Eigen's data layout is that of the
 // baseline build in both, so no ABI mix). With the moments, the neighbour lists and the batches,
-// callgrind counts 43.9 M instructions per hdl32 alignment with 1 neighbour (was 103 M) and 104.6 M
-// with 7 (was 206 M).
+// callgrind counted 43.9 M instructions per hdl32 alignment with 1 neighbour (was 103 M) and 104.6 M
+// with 7 (was 206 M) in session 2; with the staged points, the one-neighbour batches and the vector
+// fold, 41.0 M with 1 and 52.4 M with 7 (incl. the warm-up) in session 4 (BENCHMARK.md).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(WEARMAP_NO_CLONES)
 #define WEARMAP_HOT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
@@ -65,50 +66,60 @@ struct Scratch {
 };
 thread_local Scratch tl_scratch;
 
+// Upper triangle of the 6x6 row by row (the order of the rank-one accumulators too).
+template <class T>
+struct FoldAcc {
+  T H[21], g[6];
+};
+constexpr int upper(int p, int q) { return p * 6 - p * (p - 1) / 2 + (q - p); }
+
 // Adds the moment terms of one Gaussian (mean mu, icov u) to acc: H_vv += s0 C, H_wv += [s1]x C,
 // H_ww += sum w [y]x C [y]x^T, g_v += C (s1 + s0 d), g_w += sum w y x C y + s1 x C d with d = t - mu,
 // and for the full Hessian the second-order part (P + P^T)/2 - tr(P) I, P = (s2 + s1 d^T) C.
-void fold(const Moments& m, const NdtGaussian& G, const Eigen::Vector3d& t, bool full, Linearization& acc) {
-  const double* u = G.icov;
-  const double cxx = u[0], cxy = u[1], cxz = u[2], cyy = u[3], cyz = u[4], czz = u[5];
-  const double s00 = m.s2[0], s01 = m.s2[1], s02 = m.s2[2], s11 = m.s2[3], s12 = m.s2[4], s22 = m.s2[5];
-  const double* s1 = m.s1;
-  Matrix6d& H = acc.H;
-  H(0, 0) += cyy * s22 - 2 * cyz * s12 + czz * s11;
-  H(0, 1) += -cxy * s22 + cxz * s12 + cyz * s02 - czz * s01;
-  H(0, 2) += cxy * s12 - cxz * s11 - cyy * s02 + cyz * s01;
-  H(1, 1) += cxx * s22 - 2 * cxz * s02 + czz * s00;
-  H(1, 2) += -cxx * s12 + cxy * s02 + cxz * s01 - cyz * s00;
-  H(2, 2) += cxx * s11 - 2 * cxy * s01 + cyy * s00;
-  const double Cm[3][3] = {{cxx, cxy, cxz}, {cxy, cyy, cyz}, {cxz, cyz, czz}};
+// T is double or v4d (four Gaussians per lane set); the arithmetic is the same either way.
+template <class T>
+WEARMAP_INLINE void fold(const T& s0, const T* s1, const T* s2, const T* mean, const T* u, const double* t,
+                         bool full, FoldAcc<T>& acc) {
+  const T cxx = u[0], cxy = u[1], cxz = u[2], cyy = u[3], cyz = u[4], czz = u[5];
+  const T s00 = s2[0], s01 = s2[1], s02 = s2[2], s11 = s2[3], s12 = s2[4], s22 = s2[5];
+  T* H = acc.H;
+  H[upper(0, 0)] += cyy * s22 - 2 * cyz * s12 + czz * s11;
+  H[upper(0, 1)] += -cxy * s22 + cxz * s12 + cyz * s02 - czz * s01;
+  H[upper(0, 2)] += cxy * s12 - cxz * s11 - cyy * s02 + cyz * s01;
+  H[upper(1, 1)] += cxx * s22 - 2 * cxz * s02 + czz * s00;
+  H[upper(1, 2)] += -cxx * s12 + cxy * s02 + cxz * s01 - cyz * s00;
+  H[upper(2, 2)] += cxx * s11 - 2 * cxy * s01 + cyy * s00;
+  const T Cm[3][3] = {{cxx, cxy, cxz}, {cxy, cyy, cyz}, {cxz, cyz, czz}};
   for (int j = 0; j < 3; ++j) {  // [s1]x C, column j = s1 x C_j
-    H(0, 3 + j) += s1[1] * Cm[2][j] - s1[2] * Cm[1][j];
-    H(1, 3 + j) += s1[2] * Cm[0][j] - s1[0] * Cm[2][j];
-    H(2, 3 + j) += s1[0] * Cm[1][j] - s1[1] * Cm[0][j];
+    H[upper(0, 3 + j)] += s1[1] * Cm[2][j] - s1[2] * Cm[1][j];
+    H[upper(1, 3 + j)] += s1[2] * Cm[0][j] - s1[0] * Cm[2][j];
+    H[upper(2, 3 + j)] += s1[0] * Cm[1][j] - s1[1] * Cm[0][j];
   }
-  H(3, 3) += m.s0 * cxx, H(3, 4) += m.s0 * cxy, H(3, 5) += m.s0 * cxz;
-  H(4, 4) += m.s0 * cyy, H(4, 5) += m.s0 * cyz, H(5, 5) += m.s0 * czz;
-  const Eigen::Vector3d d = t - G.mean;
-  Eigen::Vector3d Cd, e;  // C d, and s1 + s0 d
+  H[upper(3, 3)] += s0 * cxx, H[upper(3, 4)] += s0 * cxy, H[upper(3, 5)] += s0 * cxz;
+  H[upper(4, 4)] += s0 * cyy, H[upper(4, 5)] += s0 * cyz, H[upper(5, 5)] += s0 * czz;
+  T d[3], Cd[3], e[3];  // d = t - mu, C d, and s1 + s0 d
+  for (int i = 0; i < 3; ++i) d[i] = t[i] - mean[i];
   for (int i = 0; i < 3; ++i) {
-    Cd(i) = Cm[i][0] * d.x() + Cm[i][1] * d.y() + Cm[i][2] * d.z();
-    e(i) = s1[i] + m.s0 * d(i);
+    Cd[i] = Cm[i][0] * d[0] + Cm[i][1] * d[1] + Cm[i][2] * d[2];
+    e[i] = s1[i] + s0 * d[i];
   }
-  acc.g(0) += -cxy * s02 + cxz * s01 + cyz * (s11 - s22) + (czz - cyy) * s12 + s1[1] * Cd.z() - s1[2] * Cd.y();
-  acc.g(1) += cxy * s12 + cxz * (s22 - s00) - cyz * s01 + (cxx - czz) * s02 + s1[2] * Cd.x() - s1[0] * Cd.z();
-  acc.g(2) += cxy * (s00 - s11) - cxz * s12 + cyz * s02 + (cyy - cxx) * s01 + s1[0] * Cd.y() - s1[1] * Cd.x();
-  for (int i = 0; i < 3; ++i) acc.g(3 + i) += Cm[i][0] * e.x() + Cm[i][1] * e.y() + Cm[i][2] * e.z();
+  acc.g[0] += -cxy * s02 + cxz * s01 + cyz * (s11 - s22) + (czz - cyy) * s12 + s1[1] * Cd[2] - s1[2] * Cd[1];
+  acc.g[1] += cxy * s12 + cxz * (s22 - s00) - cyz * s01 + (cxx - czz) * s02 + s1[2] * Cd[0] - s1[0] * Cd[2];
+  acc.g[2] += cxy * (s00 - s11) - cxz * s12 + cyz * s02 + (cyy - cxx) * s01 + s1[0] * Cd[1] - s1[1] * Cd[0];
+  for (int i = 0; i < 3; ++i) acc.g[3 + i] += Cm[i][0] * e[0] + Cm[i][1] * e[1] + Cm[i][2] * e[2];
   if (!full) return;
-  const double S[3][3] = {{s00, s01, s02}, {s01, s11, s12}, {s02, s12, s22}};
-  double A[3][3];  // s2 + s1 d^T
+  const T S[3][3] = {{s00, s01, s02}, {s01, s11, s12}, {s02, s12, s22}};
+  T A[3][3];  // s2 + s1 d^T
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) A[i][j] = S[i][j] + s1[i] * d(j);
-  double P[3][3];
+    for (int j = 0; j < 3; ++j) A[i][j] = S[i][j] + s1[i] * d[j];
+  T P[3][3];
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) P[i][j] = A[i][0] * Cm[0][j] + A[i][1] * Cm[1][j] + A[i][2] * Cm[2][j];
-  const double tr = P[0][0] + P[1][1] + P[2][2];
-  for (int i = 0; i < 3; ++i)
-    for (int j = i; j < 3; ++j) H(i, j) += 0.5 * (P[i][j] + P[j][i]) - (i == j ? tr : 0.0);
+  const T tr = P[0][0] + P[1][1] + P[2][2];
+  for (int i = 0; i < 3; ++i) {
+    H[upper(i, i)] += P[i][i] - tr;
+    for (int j = i + 1; j < 3; ++j) H[upper(i, j)] += 0.5 * (P[i][j] + P[j][i]);
+  }
 }
 
 // A batch of (point, Gaussian) pairs in structure-of-arrays form, so that the per-pair algebra
@@ -118,8 +129,22 @@ struct Batch {
   alignas(32) double y[3][kBatchCap], x[3][kBatchCap], u[6][kBatchCap], c[3][kBatchCap], e[kBatchCap];
   int32_t gi[kBatchCap], point[kBatchCap];
   int n = 0, points = 0;
+  uint64_t last_key = NdtMap::Impl::kEmpty;  // the last looked-up voxel and its slot
+  const NdtMap::Impl::Slot* last_slot = nullptr;
 };
 thread_local Batch tl_batch;
+
+// Stands in for a missing Gaussian: 1e30 m away with unit inverse covariance, so exp(-d2/2 x^T C x)
+// is exactly 0 for any point within the key range (|q| < 2^20 voxels), and x^T C x (~3e60) stays finite.
+const NdtGaussian kNoGaussian{Eigen::Vector3d(1e30, 1e30, 1e30), {1, 0, 0, 1, 0, 1}};
+
+// Points staged for gathering: their rotated and moved positions and voxel keys.
+constexpr int kStage = 16;
+struct Stage {
+  alignas(32) double y[3][kStage], q[3][kStage];
+  alignas(32) uint64_t key[kStage];
+  int n = 0, pos = 0;
+};
 
 WEARMAP_INLINE v4d load4(const double* p) { return *reinterpret_cast<const v4d*>(p); }
 WEARMAP_INLINE void store4(double* p, v4d v) { *reinterpret_cast<v4d*>(p) = v; }
@@ -132,20 +157,56 @@ struct Kernel {
   uint64_t offset_keys[27];
   bool full;
 
-  // Appends the pairs of point y (+ t) to b: candidates from the voxel's neighbour list in the usual
+  // Stages points first..first+n-1: y = R p, q = y + t and the packed key of q's voxel (kEmpty when
+  // out of the key range), four points per vector operation (the scalar floor and packing per
+  // point were ~20% of an alignment's instructions). Floor and the conversion to integers use the
+  // magic-number trick: M = 1.5 * 2^52 and |v| < 2^51 put v + M in [2^52, 2^53), where doubles
+  // are the integers, so (v + M) - M is v rounded to the nearest integer and the low bits of v + M
+  // minus those of M are that integer.
+  WEARMAP_INLINE void stage(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t first, int n,
+                            double* const y_out[3], double* const q_out[3], uint64_t* key_out) const {
+    constexpr double kMagic = 6755399441055744.0, kLimit = NdtMap::Impl::kBias - 2;  // 1.5 * 2^52
+    const v4d magic = {kMagic, kMagic, kMagic, kMagic}, one = {1.0, 1.0, 1.0, 1.0};
+    const v4d biased = magic + double(NdtMap::Impl::kBias);
+    const v4i magic_bits = (v4i)magic, empty = {-1, -1, -1, -1};
+    for (int k = 0; k < n; k += 4) {
+      alignas(32) double in[3][4];  // four points, transposed
+      for (int l = 0; l < 4; ++l) {
+        const Eigen::Vector3d& pt = source[first + size_t(std::min(k + l, n - 1))];
+        in[0][l] = pt.x(), in[1][l] = pt.y(), in[2][l] = pt.z();
+      }
+      const v4d p[3] = {load4(in[0]), load4(in[1]), load4(in[2])};
+      v4i ok = ~v4i{};
+      v4i ix[3];
+      for (int a = 0; a < 3; ++a) {
+        const v4d y = R(a, 0) * p[0] + R(a, 1) * p[1] + R(a, 2) * p[2];
+        const v4d q = y + t(a);
+        store4(y_out[a] + k, y), store4(q_out[a] + k, q);
+        v4d f = q * map.inv_resolution;
+        const v4i within = (f < kLimit) & (f > -kLimit);  // false for NaN
+        ok &= within;
+        f = within ? f : 0.0;
+        const v4d r = (f + magic) - magic;             // nearest integer
+        const v4d fl = r - (v4d)((v4i)one & (r > f));  // floor
+        ix[a] = (v4i)(fl + biased) - magic_bits;       // floor + kBias, in [0, 2^21)
+      }
+      const v4i key = (ix[0] << 42) | (ix[1] << 21) | ix[2];
+      const v4i masked = ok ? key : empty;
+      for (int l = 0; l < 4; ++l) key_out[k + l] = uint64_t(masked[l]);
+    }
+  }
+
+  // Appends the pairs of staged point k to b: candidates from the voxel's neighbour list in the usual
   // case (the point lies in a mapped voxel), else (an empty voxel next to mapped ones) by lookups.
-  WEARMAP_INLINE void gather(const Eigen::Vector3d& y, const Eigen::Vector3d& t, Batch& b) const {
-    const Eigen::Vector3d q = y + t;
-    const double f[3] = {q.x() * map.inv_resolution, q.y() * map.inv_resolution, q.z() * map.inv_resolution};
-    constexpr double kLimit = NdtMap::Impl::kBias - 2;
+  WEARMAP_INLINE void gather(const Stage& st, int k, Batch& b) const {
     const int pt = b.points++;
-    if (!(std::abs(f[0]) < kLimit && std::abs(f[1]) < kLimit && std::abs(f[2]) < kLimit)) return;
-    int cell[3];
-    for (int a = 0; a < 3; ++a) cell[a] = int(f[a]) - (f[a] < int(f[a]));  // floor
-    const uint64_t key = NdtMap::Impl::pack(Eigen::Vector3i(cell[0], cell[1], cell[2]));
+    const uint64_t key = st.key[k];
+    if (key == NdtMap::Impl::kEmpty) return;
     int32_t candidates[27];
     int n = 0;
-    if (const NdtMap::Impl::Slot* slot = map.find_slot(key)) {
+    // Consecutive points often share a voxel (the source is voxel-filtered, so spatially sorted).
+    if (key != b.last_key) b.last_key = key, b.last_slot = map.find_slot(key);
+    if (const NdtMap::Impl::Slot* slot = b.last_slot) {
       if (num_offsets == 1) {
         candidates[n++] = slot->gaussian;
       } else {
@@ -161,11 +222,56 @@ struct Kernel {
       if (gi < 0) continue;
       const NdtGaussian& G = map.gaussians[gi];
       const int j = b.n++;
-      for (int a = 0; a < 3; ++a) b.y[a][j] = y(a), b.x[a][j] = q(a) - G.mean(a);
+      for (int a = 0; a < 3; ++a) b.y[a][j] = st.y[a][k], b.x[a][j] = st.q[a][k] - G.mean(a);
       for (int a = 0; a < 6; ++a) b.u[a][j] = G.icov[a];
       b.gi[j] = gi;
       b.point[j] = pt;
     }
+  }
+
+  // Fills b with the pairs of points i, i+1, ... (staged kStage at a time; a stage may carry over
+  // into the next batch) until b is nearly full or the chunk ends.
+  WEARMAP_INLINE void fill(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t& i, size_t end,
+                           Stage& st, Batch& b) const {
+    b.n = b.points = 0;
+    for (; i < end && b.n < kBatch; ++i) {
+      if (st.pos == st.n) {
+        st.n = int(std::min<size_t>(kStage, end - i)), st.pos = 0;
+        double* const y[3] = {st.y[0], st.y[1], st.y[2]};
+        double* const q[3] = {st.q[0], st.q[1], st.q[2]};
+        stage(R, t, i, st.n, y, q, st.key);
+      }
+      gather(st, st.pos++, b);
+    }
+  }
+
+  // One neighbour: pair j is point j of the batch, so the points are staged straight into it and
+  // x = q - mean is formed in place. A point without a Gaussian gets kNoGaussian, whose weight is
+  // exactly 0 (its exponent is far beyond kMaxExponent), so every later loop skips it unchanged.
+  WEARMAP_INLINE void fill1(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t& i, size_t end,
+                            Batch& b) const {
+    const int n = int(std::min<size_t>(kBatch, end - i));
+    double* const y[3] = {b.y[0], b.y[1], b.y[2]};
+    double* const x[3] = {b.x[0], b.x[1], b.x[2]};
+    alignas(32) uint64_t keys[kBatchCap];
+    stage(R, t, i, n, y, x, keys);
+    for (int j = 0; j < n; ++j) {
+      const uint64_t key = keys[j];
+      if (key == NdtMap::Impl::kEmpty)  // out of range or NaN: finite values, weight 0
+        for (int a = 0; a < 3; ++a) b.y[a][j] = b.x[a][j] = 0.0;
+      if (key != b.last_key) {
+        b.last_key = key;
+        b.last_slot = key == NdtMap::Impl::kEmpty ? nullptr : map.find_slot(key);
+      }
+      const int gi = b.last_slot ? b.last_slot->gaussian : -1;
+      const NdtGaussian& G = gi >= 0 ? map.gaussians[gi] : kNoGaussian;
+      for (int a = 0; a < 3; ++a) b.x[a][j] -= G.mean(a);
+      for (int a = 0; a < 6; ++a) b.u[a][j] = G.icov[a];
+      b.gi[j] = gi;
+      b.point[j] = j;
+    }
+    b.n = b.points = n;
+    i += size_t(n);
   }
 
   // c = C x, e = exp(-d2/2 x^T c) (0 beyond kMaxExponent and in the padding), four pairs at a time;
@@ -199,13 +305,50 @@ struct Kernel {
     }
   }
 
+  // Folds the moments of the Gaussians the chunk touched into acc, four Gaussians per lane set
+  // (the last set padded with empty moments, which add exactly 0), and clears them.
+  WEARMAP_INLINE void fold_touched(const Eigen::Vector3d& t, Linearization& acc) const {
+    Scratch& sc = tl_scratch;
+    const v4d zero = {0, 0, 0, 0};
+    FoldAcc<v4d> f;
+    for (auto& v : f.H) v = zero;
+    for (auto& v : f.g) v = zero;
+    const double tt[3] = {t.x(), t.y(), t.z()};
+    const Moments empty;
+    for (size_t i = 0; i < sc.touched.size(); i += 4) {
+      alignas(32) double in[19][4];  // s0, s1 (3), s2 (6), mean (3), icov (6) of four Gaussians
+      for (int l = 0; l < 4; ++l) {
+        const bool real = i + l < sc.touched.size();
+        const int gi = sc.touched[real ? i + l : i];
+        const Moments& m = real ? sc.moments[gi] : empty;
+        const NdtGaussian& G = map.gaussians[gi];
+        in[0][l] = m.s0;
+        for (int a = 0; a < 3; ++a) in[1 + a][l] = m.s1[a], in[10 + a][l] = G.mean(a);
+        for (int a = 0; a < 6; ++a) in[4 + a][l] = m.s2[a], in[13 + a][l] = G.icov[a];
+      }
+      v4d v[19];
+      for (int a = 0; a < 19; ++a) v[a] = load4(in[a]);
+      const v4d &s0 = v[0], *s1 = v + 1, *s2 = v + 4, *mean = v + 10, *u = v + 13;
+      fold(s0, s1, s2, mean, u, tt, full, f);
+    }
+    for (const int gi : sc.touched) sc.moments[gi] = Moments{};
+    sc.touched.clear();
+    for (int p = 0, n = 0; p < 6; ++p)
+      for (int q = p; q < 6; ++q, ++n) acc.H(p, q) += (f.H[n][0] + f.H[n][1]) + (f.H[n][2] + f.H[n][3]);
+    for (int p = 0; p < 6; ++p) acc.g(p) += (f.g[p][0] + f.g[p][1]) + (f.g[p][2] + f.g[p][3]);
+  }
+
   // Point score -d1 exp(-d2/2 x^T C x) (eq. 6.9); we minimize its negative: cost d1 e (d1 < 0).
   WEARMAP_HOT_CLONES void cost_chunk(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, size_t begin,
                                      size_t end, Linearization& acc) const {
     Batch& b = tl_batch;
+    b.last_key = NdtMap::Impl::kEmpty;
+    Stage st;
     for (size_t i = begin; i < end;) {
-      b.n = b.points = 0;
-      for (; i < end && b.n < kBatch; ++i) gather(R * source[i], t, b);
+      if (num_offsets == 1)
+        fill1(R, t, i, end, b);
+      else
+        fill(R, t, i, end, st, b);
       evaluate(b, acc);
     }
   }
@@ -216,14 +359,18 @@ struct Kernel {
     if (sc.moments.size() < map.gaussians.size()) sc.moments.resize(map.gaussians.size());
     Moments* moments = sc.moments.data();
     Batch& b = tl_batch;
+    b.last_key = NdtMap::Impl::kEmpty;  // the map may have changed since the last call
     const v4d zero = {0, 0, 0, 0};
     v4d r[21];  // rank-one part, upper triangle of the 6x6 row by row, per lane
     for (auto& v : r) v = zero;
     const double w_scale = -k.d1 * k.d2;  // w = -d1 d2 e > 0
     const double wd_scale = w_scale * k.d2;
+    Stage st;
     for (size_t i = begin; i < end;) {
-      b.n = b.points = 0;
-      for (; i < end && b.n < kBatch; ++i) gather(R * source[i], t, b);
+      if (num_offsets == 1)
+        fill1(R, t, i, end, b);
+      else
+        fill(R, t, i, end, st, b);
       evaluate(b, acc);
       for (int j = 0; j < b.n; ++j) {  // moments: a scatter to the pair's Gaussian
         if (b.e[j] == 0.0) continue;
@@ -254,11 +401,7 @@ struct Kernel {
     int n = 0;
     for (int p = 0; p < 6; ++p)
       for (int q = p; q < 6; ++q, ++n) acc.H(p, q) += (r[n][0] + r[n][1]) + (r[n][2] + r[n][3]);
-    for (const int gi : sc.touched) {
-      fold(moments[gi], map.gaussians[gi], t, full, acc);
-      moments[gi] = Moments{};
-    }
-    sc.touched.clear();
+    fold_touched(t, acc);
   }
 };
 
@@ -326,6 +469,7 @@ RegistrationResult align_ndt(const NdtMap& target, const std::vector<Eigen::Vect
   warm.translation_eps_m *= s.warmup_eps_factor;
   warm.rotation_eps_rad *= s.warmup_eps_factor;
   warm.max_iterations = s.max_iterations / 2;  // both stages together stay within max_iterations
+  warm.lambda_decrease = s.warmup_lambda_decrease;
   const RegistrationResult coarse = align_ndt_stage(target, thinned, T_init, warm);
   RegistrationSettings fine = s;
   fine.max_iterations = s.max_iterations - coarse.iterations;
