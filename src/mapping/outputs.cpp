@@ -97,6 +97,7 @@ std::string summary_json(const RunResult& r) {
   const double n = s.registered ? double(s.registered) : 1.0;
   j["timing"] = {{"recording_s", s.recording_s}, {"wall_s", s.wall_s}, {"registration_s", s.registration_s},
                  {"registration_ms_per_sweep", 1000.0 * s.registration_s / n},
+                 {"registration_cpu_s", s.registration_cpu_s},
                  {"read_s", s.read_s}, {"map_s", s.map_s}, {"eval_s", s.eval_s},
                  {"wall_ms_per_sweep", 1000.0 * s.wall_s / (s.sweeps ? s.sweeps : 1)},
                  {"realtime_factor", s.realtime_factor}};
