@@ -185,17 +185,26 @@ PointCloud sort_downsample_baseline(const PointCloud& c, double voxel_m) {
   return out;
 }
 
-template <bool kRadix>
-void downsample(benchmark::State& state) {
+// The primary LiDAR's first kSweeps sweeps as clouds (xyz, intensity, time; times relative to
+// each sweep's first point when relative_time).
+std::vector<PointCloud> primary_clouds(bool relative_time) {
   const auto& sweeps = world_sweeps(kSweeps);
   std::vector<PointCloud> clouds;
-  for (size_t k = 0; k < kSweeps; ++k) {  // the primary LiDAR
+  for (size_t k = 0; k < kSweeps; ++k) {
     PointCloud c;
     c.xyz = sweeps[k].xyz;
     c.intensity = sweeps[k].intensity;
     c.time = sweeps[k].time;
+    if (relative_time)
+      for (double t0 = c.time.front(); double& t : c.time) t -= t0;
     clouds.push_back(std::move(c));
   }
+  return clouds;
+}
+
+template <bool kRadix>
+void downsample(benchmark::State& state) {
+  const std::vector<PointCloud> clouds = primary_clouds(false);
   double checksum = 0.0;
   for (auto _ : state) {
     checksum = 0.0;
@@ -218,17 +227,7 @@ void downsample(benchmark::State& state) {
 // (deskew() copying the cloud, voxel_downsample() averaging every attribute). Same centroids.
 template <bool kPositions>
 void prepare(benchmark::State& state) {
-  const auto& sweeps = world_sweeps(kSweeps);
-  std::vector<PointCloud> clouds;
-  for (size_t k = 0; k < kSweeps; ++k) {  // the primary LiDAR
-    PointCloud c;
-    c.xyz = sweeps[k].xyz;
-    c.intensity = sweeps[k].intensity;
-    c.time = sweeps[k].time;
-    const double t0 = c.time.front();
-    for (double& t : c.time) t -= t0;
-    clouds.push_back(std::move(c));
-  }
+  const std::vector<PointCloud> clouds = primary_clouds(true);
   Eigen::Matrix<double, 6, 1> xi;
   xi << 0.0, 0.0, 0.05, 0.14, 0.01, 0.0;  // 0.14 m and 2.9 deg over the sweep
   const SweepMotion motion = constant_velocity_motion(se3_exp(xi), 0.1);

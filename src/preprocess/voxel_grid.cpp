@@ -89,14 +89,16 @@ struct Scratch {
   }
 };
 
-// s.entries sorted by (voxel, index) for the finite points.
-void sorted_entries(const std::vector<Eigen::Vector3d>& xyz, double voxel_m, int num_threads, Scratch& s) {
-  const double inv = 1.0 / voxel_m;
-  // Pass 1: finiteness, the range check and the extent. The voxel of the smallest coordinate is the
-  // smallest voxel (floor(x * inv) is monotonic in x), so no voxel is computed here.
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d lo_p(kInf, kInf, kInf), hi_p(-kInf, -kInf, -kInf);
+// Finiteness, the range check and the extent of the finite points. The voxel of the smallest
+// coordinate is the smallest voxel (floor(x * inv) is monotonic in x), so no voxel is computed here.
+struct Extent {
+  Eigen::Vector3d lo, hi;
   size_t n_finite = 0;
+};
+Extent scan_extent(const std::vector<Eigen::Vector3d>& xyz, double voxel_m) {
+  const double inv = 1.0 / voxel_m;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Extent e{Eigen::Vector3d(kInf, kInf, kInf), Eigen::Vector3d(-kInf, -kInf, -kInf)};
   for (size_t i = 0; i < xyz.size(); ++i) {
     const Eigen::Vector3d& p = xyz[i];
     if (!p.allFinite()) continue;
@@ -104,10 +106,20 @@ void sorted_entries(const std::vector<Eigen::Vector3d>& xyz, double voxel_m, int
       throw usage_error("voxel_downsample", "point " + std::to_string(i) +
                                                 " is too far from the origin for voxel size " +
                                                 std::to_string(voxel_m) + " m");
-    ++n_finite;
-    lo_p = lo_p.cwiseMin(p);
-    hi_p = hi_p.cwiseMax(p);
+    ++e.n_finite;
+    e.lo = e.lo.cwiseMin(p);
+    e.hi = e.hi.cwiseMax(p);
   }
+  return e;
+}
+
+// s.entries sorted by (voxel, index) for the finite points.
+void sorted_entries(const std::vector<Eigen::Vector3d>& xyz, double voxel_m, int num_threads, Scratch& s) {
+  const double inv = 1.0 / voxel_m;
+  // Pass 1: finiteness, the range check and the extent.
+  const Extent ext = scan_extent(xyz, voxel_m);
+  const size_t n_finite = ext.n_finite;
+  const Eigen::Vector3d &lo_p = ext.lo, &hi_p = ext.hi;
   std::vector<size_t>& finite = s.finite;
   const bool all_finite = n_finite == xyz.size();
   if (!all_finite) {
@@ -242,20 +254,9 @@ struct XyzScratch {
 void voxel_downsample_xyz(const std::vector<Eigen::Vector3d>& xyz, double voxel_m, std::vector<Eigen::Vector3d>& out) {
   check_voxel(voxel_m);
   const double inv = 1.0 / voxel_m;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d lo_p(kInf, kInf, kInf), hi_p(-kInf, -kInf, -kInf);
-  size_t n_finite = 0;
-  for (size_t i = 0; i < xyz.size(); ++i) {  // as in sorted_entries
-    const Eigen::Vector3d& p = xyz[i];
-    if (!p.allFinite()) continue;
-    if ((p.cwiseAbs() * inv).maxCoeff() > 1e18)
-      throw usage_error("voxel_downsample", "point " + std::to_string(i) +
-                                                " is too far from the origin for voxel size " +
-                                                std::to_string(voxel_m) + " m");
-    ++n_finite;
-    lo_p = lo_p.cwiseMin(p);
-    hi_p = hi_p.cwiseMax(p);
-  }
+  const Extent ext = scan_extent(xyz, voxel_m);
+  const size_t n_finite = ext.n_finite;
+  const Eigen::Vector3d &lo_p = ext.lo, &hi_p = ext.hi;
   out.clear();
   if (n_finite == 0) return;
   thread_local XyzScratch s_tls;
