@@ -35,11 +35,17 @@ struct KeyPacker {
                            static_cast<double>(static_cast<int64_t>((k >> 21) & 0x1FFFFF) - (1 << 20)),
                            static_cast<double>(static_cast<int64_t>((k >> 42) & 0x1FFFFF) - (1 << 20)));
   }
+  // (int64_t)std::floor(v) without the libm call (std::floor is one in the baseline x86-64 build):
+  // the same value for |v| < 2^62, std::floor's beyond.
+  static int64_t floor_i64(double v) {
+    if (!(std::abs(v) < 4.6e18)) return static_cast<int64_t>(std::floor(v));
+    const int64_t i = static_cast<int64_t>(v);  // truncates toward zero
+    return i - (v < static_cast<double>(i));
+  }
   uint64_t key(const Eigen::Vector3d& p) {
     if (!origin) origin = p;
     const Eigen::Vector3d q = (p - *origin) * inv;
-    return pack(static_cast<int64_t>(std::floor(q.x())), static_cast<int64_t>(std::floor(q.y())),
-                static_cast<int64_t>(std::floor(q.z())));
+    return pack(floor_i64(q.x()), floor_i64(q.y()), floor_i64(q.z()));
   }
   // Centre of the voxel of key k (requires origin).
   Eigen::Vector3d centre(uint64_t k) const { return *origin + (unpack(k).array() + 0.5).matrix() / inv; }
