@@ -17,6 +17,8 @@
 #include <utility>
 #include <vector>
 
+#include "wearmap/core/rounding.hpp"
+
 namespace wearmap::detail {
 
 // Voxel indices relative to an origin fixed at the first point (UTM-sized coordinates stay small),
@@ -34,13 +36,6 @@ struct KeyPacker {
     return Eigen::Vector3d(static_cast<double>(static_cast<int64_t>(k & 0x1FFFFF) - (1 << 20)),
                            static_cast<double>(static_cast<int64_t>((k >> 21) & 0x1FFFFF) - (1 << 20)),
                            static_cast<double>(static_cast<int64_t>((k >> 42) & 0x1FFFFF) - (1 << 20)));
-  }
-  // (int64_t)std::floor(v) without the libm call (std::floor is one in the baseline x86-64 build):
-  // the same value for |v| < 2^62, std::floor's beyond.
-  static int64_t floor_i64(double v) {
-    if (!(std::abs(v) < 4.6e18)) return static_cast<int64_t>(std::floor(v));
-    const int64_t i = static_cast<int64_t>(v);  // truncates toward zero
-    return i - (v < static_cast<double>(i));
   }
   uint64_t key(const Eigen::Vector3d& p) {
     if (!origin) origin = p;

@@ -77,7 +77,7 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
   m.hashes.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d q = (points[i] - origin) * inv;
-    m.keys[i] = KeyPacker::pack(KeyPacker::floor_i64(q.x()), KeyPacker::floor_i64(q.y()), KeyPacker::floor_i64(q.z()));
+    m.keys[i] = KeyPacker::pack(floor_i64(q.x()), floor_i64(q.y()), floor_i64(q.z()));
     m.hashes[i] = detail::mix64(m.keys[i]);
   }
   m.index.reserve(m.index.size() + n, key_of);

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "wearmap/core/error.hpp"
+#include "wearmap/core/rounding.hpp"
 #include "wearmap/preprocess/filters.hpp"
 
 namespace wearmap {
@@ -37,15 +38,6 @@ void run_in_arena(int num_threads, F&& f) {
   const int n = num_threads > 0 ? num_threads : tbb::info::default_concurrency();
   tbb::task_arena arena(n);
   arena.execute(f);
-}
-
-// std::floor as an integer without the libm call (without SSE4.1 it is a PLT call, three per
-// point): exact for |x| < 2^62, where the truncation is exact; beyond, std::floor (callers have
-// rejected coordinates that large).
-inline int64_t floor_i64(double x) {
-  if (!(std::abs(x) < 4e18)) return static_cast<int64_t>(std::floor(x));
-  const int64_t i = static_cast<int64_t>(x);
-  return i - (static_cast<double>(i) > x);
 }
 
 [[gnu::always_inline]] inline Voxel voxel_of(const Eigen::Vector3d& p, double inv_voxel) {

@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "wearmap/core/rounding.hpp"
 #include "wearmap/registration/ndt_map.hpp"
 
 namespace wearmap {
@@ -69,8 +70,7 @@ struct NdtMap::Impl {
   // in_range rejects. An inline floor: std::floor is a libm call in the baseline x86-64 build.
   static int floor_int(double v) {
     if (!(std::abs(v) < 1073741824.0)) return v > 0 ? std::numeric_limits<int>::max() : std::numeric_limits<int>::min();
-    const int i = int(v);  // truncates toward zero
-    return i - (v < double(i));
+    return static_cast<int>(floor_i64(v));
   }
   Eigen::Vector3i coord_of(const Eigen::Vector3d& p) const {
     return {floor_int(p.x() * inv_resolution), floor_int(p.y() * inv_resolution), floor_int(p.z() * inv_resolution)};
