@@ -10,14 +10,15 @@
 // s2 = sum w y y^T. The point loop therefore adds 10 moments per (point, Gaussian) pair plus the
 // 21-entry rank-one term, and each chunk folds the moments of the Gaussians it touched into H and g
 // once (first-touch order: deterministic for any thread count).
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <memory>
 
 #include "fast_exp.hpp"
+#include "ndt_fold.hpp"
 #include "ndt_map_impl.hpp"
+#include "ndt_stage.hpp"
 #include "optimizer.hpp"
 #include "reduction.hpp"
 #include "wearmap/core/error.hpp"
@@ -25,6 +26,9 @@
 
 namespace wearmap {
 namespace {
+
+using detail::FoldAcc;
+using detail::Moments;
 
 // Score constants of the Gaussian + uniform-outlier mixture (Magnusson 2009, eq. 6.8; PCL's
 // formulas): c1 = 10 (1 - outlier_ratio), c2 = outlier_ratio / resolution^3.
@@ -54,9 +58,6 @@ struct NdtConstants {
 // exp(-30) ~ 1e-13 of |d1|: Gaussians farther than that contribute nothing measurable.
 constexpr double kMaxExponent = kExpNegMax;
 
-struct Moments {
-  double s0 = 0, s1[3] = {0, 0, 0}, s2[6] = {0, 0, 0, 0, 0, 0};  // s2: xx xy xz yy yz zz
-};
 
 // Per-thread moment slots, one per Gaussian of the map (kept between calls; every slot is zero
 // outside a chunk), and the Gaussians the current chunk touched.
@@ -66,61 +67,6 @@ struct Scratch {
 };
 thread_local Scratch tl_scratch;
 
-// Upper triangle of the 6x6 row by row (the order of the rank-one accumulators too).
-template <class T>
-struct FoldAcc {
-  T H[21], g[6];
-};
-constexpr int upper(int p, int q) { return p * 6 - p * (p - 1) / 2 + (q - p); }
-
-// Adds the moment terms of one Gaussian (mean mu, icov u) to acc: H_vv += s0 C, H_wv += [s1]x C,
-// H_ww += sum w [y]x C [y]x^T, g_v += C (s1 + s0 d), g_w += sum w y x C y + s1 x C d with d = t - mu,
-// and for the full Hessian the second-order part (P + P^T)/2 - tr(P) I, P = (s2 + s1 d^T) C.
-// T is double or v4d (four Gaussians per lane set); the arithmetic is the same either way.
-template <class T>
-WEARMAP_INLINE void fold(const T& s0, const T* s1, const T* s2, const T* mean, const T* u, const double* t,
-                         bool full, FoldAcc<T>& acc) {
-  const T cxx = u[0], cxy = u[1], cxz = u[2], cyy = u[3], cyz = u[4], czz = u[5];
-  const T s00 = s2[0], s01 = s2[1], s02 = s2[2], s11 = s2[3], s12 = s2[4], s22 = s2[5];
-  T* H = acc.H;
-  H[upper(0, 0)] += cyy * s22 - 2 * cyz * s12 + czz * s11;
-  H[upper(0, 1)] += -cxy * s22 + cxz * s12 + cyz * s02 - czz * s01;
-  H[upper(0, 2)] += cxy * s12 - cxz * s11 - cyy * s02 + cyz * s01;
-  H[upper(1, 1)] += cxx * s22 - 2 * cxz * s02 + czz * s00;
-  H[upper(1, 2)] += -cxx * s12 + cxy * s02 + cxz * s01 - cyz * s00;
-  H[upper(2, 2)] += cxx * s11 - 2 * cxy * s01 + cyy * s00;
-  const T Cm[3][3] = {{cxx, cxy, cxz}, {cxy, cyy, cyz}, {cxz, cyz, czz}};
-  for (int j = 0; j < 3; ++j) {  // [s1]x C, column j = s1 x C_j
-    H[upper(0, 3 + j)] += s1[1] * Cm[2][j] - s1[2] * Cm[1][j];
-    H[upper(1, 3 + j)] += s1[2] * Cm[0][j] - s1[0] * Cm[2][j];
-    H[upper(2, 3 + j)] += s1[0] * Cm[1][j] - s1[1] * Cm[0][j];
-  }
-  H[upper(3, 3)] += s0 * cxx, H[upper(3, 4)] += s0 * cxy, H[upper(3, 5)] += s0 * cxz;
-  H[upper(4, 4)] += s0 * cyy, H[upper(4, 5)] += s0 * cyz, H[upper(5, 5)] += s0 * czz;
-  T d[3], Cd[3], e[3];  // d = t - mu, C d, and s1 + s0 d
-  for (int i = 0; i < 3; ++i) d[i] = t[i] - mean[i];
-  for (int i = 0; i < 3; ++i) {
-    Cd[i] = Cm[i][0] * d[0] + Cm[i][1] * d[1] + Cm[i][2] * d[2];
-    e[i] = s1[i] + s0 * d[i];
-  }
-  acc.g[0] += -cxy * s02 + cxz * s01 + cyz * (s11 - s22) + (czz - cyy) * s12 + s1[1] * Cd[2] - s1[2] * Cd[1];
-  acc.g[1] += cxy * s12 + cxz * (s22 - s00) - cyz * s01 + (cxx - czz) * s02 + s1[2] * Cd[0] - s1[0] * Cd[2];
-  acc.g[2] += cxy * (s00 - s11) - cxz * s12 + cyz * s02 + (cyy - cxx) * s01 + s1[0] * Cd[1] - s1[1] * Cd[0];
-  for (int i = 0; i < 3; ++i) acc.g[3 + i] += Cm[i][0] * e[0] + Cm[i][1] * e[1] + Cm[i][2] * e[2];
-  if (!full) return;
-  const T S[3][3] = {{s00, s01, s02}, {s01, s11, s12}, {s02, s12, s22}};
-  T A[3][3];  // s2 + s1 d^T
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) A[i][j] = S[i][j] + s1[i] * d[j];
-  T P[3][3];
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) P[i][j] = A[i][0] * Cm[0][j] + A[i][1] * Cm[1][j] + A[i][2] * Cm[2][j];
-  const T tr = P[0][0] + P[1][1] + P[2][2];
-  for (int i = 0; i < 3; ++i) {
-    H[upper(i, i)] += P[i][i] - tr;
-    for (int j = i + 1; j < 3; ++j) H[upper(i, j)] += 0.5 * (P[i][j] + P[j][i]);
-  }
-}
 
 // A batch of (point, Gaussian) pairs in structure-of-arrays form, so that the per-pair algebra
 // runs four pairs per instruction (v4d). Filled point by point, processed when nearly full.
@@ -329,7 +275,7 @@ struct Kernel {
       v4d v[19];
       for (int a = 0; a < 19; ++a) v[a] = load4(in[a]);
       const v4d &s0 = v[0], *s1 = v + 1, *s2 = v + 4, *mean = v + 10, *u = v + 13;
-      fold(s0, s1, s2, mean, u, tt, full, f);
+      detail::fold(s0, s1, s2, mean, u, tt, full, f);
     }
     for (const int gi : sc.touched) sc.moments[gi] = Moments{};
     sc.touched.clear();
@@ -407,8 +353,6 @@ struct Kernel {
 
 }  // namespace
 
-namespace {
-
 RegistrationResult align_ndt_stage(const NdtMap& target, const std::vector<Eigen::Vector3d>& source,
                                    const Eigen::Isometry3d& T_init, const RegistrationSettings& s) {
   if (s.neighbors != 1 && s.neighbors != 7 && s.neighbors != 27)
@@ -436,56 +380,6 @@ RegistrationResult align_ndt_stage(const NdtMap& target, const std::vector<Eigen
     });
   };
   return optimize(T_init, s, source.size(), linearize, cost_only);
-}
-
-}  // namespace
-
-double translation_conditioning(const Eigen::Matrix<double, 6, 6>& H) {
-  const Eigen::Matrix3d Ht = H.block<3, 3>(3, 3);
-  if (!Ht.allFinite()) return 0.0;
-  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Ht, Eigen::EigenvaluesOnly).eigenvalues();
-  return ev(2) > 0.0 ? std::max(ev(0), 0.0) / ev(2) : 0.0;
-}
-
-// The far-from-optimum iterations only have to find the basin: a thinned cloud (every k-th point,
-// spatially uniform after a voxel filter) does that at a fraction of the cost, and the full cloud
-// then refines from close by in two or three iterations (measured on the hdl32 pair: see
-// BENCHMARK.md). Only for 7 and 27 neighbours: the 1-neighbour score has false minima ~0.3 deg
-// from the true one next to it (it changes its voxel assignment discontinuously), and which one a
-// solve ends in depends on its path. A 1-neighbour warm-up ended there from the identity start;
-// from 180 random starts (+-0.5 m, +-5 deg) 17 ended there without a warm-up and 21 after a
-// 7-neighbour one, so DIRECT1 keeps the single-stage path. For 7 neighbours: 2 of 180 without,
-// 1 of 240 with the warm-up.
-RegistrationResult align_ndt(const NdtMap& target, const std::vector<Eigen::Vector3d>& source,
-                             const Eigen::Isometry3d& T_init, const RegistrationSettings& s) {
-  if (s.warmup_points < 0) throw usage_error("warmup_points", "must be >= 0");
-  const size_t stride = s.warmup_points > 0 ? source.size() / size_t(s.warmup_points) : 0;
-  if (stride < 2 || s.max_iterations < 4 || s.neighbors == 1) return align_ndt_stage(target, source, T_init, s);
-  if (!(s.warmup_eps_factor >= 1.0)) throw usage_error("warmup_eps_factor", "must be >= 1");
-  std::vector<Eigen::Vector3d> thinned;
-  thinned.reserve(source.size() / stride + 1);
-  for (size_t i = 0; i < source.size(); i += stride) thinned.push_back(source[i]);
-  RegistrationSettings warm = s;
-  warm.translation_eps_m *= s.warmup_eps_factor;
-  warm.rotation_eps_rad *= s.warmup_eps_factor;
-  warm.max_iterations = s.max_iterations / 2;  // both stages together stay within max_iterations
-  warm.lambda_decrease = s.warmup_lambda_decrease;
-  const RegistrationResult coarse = align_ndt_stage(target, thinned, T_init, warm);
-  RegistrationSettings fine = s;
-  fine.max_iterations = s.max_iterations - coarse.iterations;
-  RegistrationResult res = align_ndt_stage(target, source, coarse.T_target_source, fine);
-  res.iterations += coarse.iterations;
-  res.time_ms += coarse.time_ms;
-  // A thinned cloud can move the solution along a barely constrained direction (a plane registered
-  // on itself: 10 cm along the plane, where the full cloud has no pull back): when the full
-  // solve finds such a direction, it is solved again from T_init without the warm-up.
-  if (translation_conditioning(res.H) < s.warmup_min_conditioning) {
-    RegistrationResult single = align_ndt_stage(target, source, T_init, s);
-    single.iterations += res.iterations;
-    single.time_ms += res.time_ms;
-    return single;
-  }
-  return res;
 }
 
 }  // namespace wearmap
