@@ -221,7 +221,9 @@ struct Kernel {
   }
 
   // c = C x, e = exp(-d2/2 x^T c) (0 beyond kMaxExponent and in the padding), four pairs at a time;
-  // then the cost (in pair order) and the number of points with at least one pair.
+  // then the cost and the number of points with at least one pair. The cost is summed in four lanes
+  // (a scalar sum over the pairs was one dependent add per pair: ~14% of an alignment's time); with
+  // one neighbour pair j is point j, so the valid points are counted in the lanes too.
   WEARMAP_INLINE void evaluate(Batch& b, Linearization& acc) const {
     const int n4 = (b.n + 3) & ~3;
     for (int j = b.n; j < n4; ++j) {  // padding lanes: x = 0, masked below
@@ -229,6 +231,10 @@ struct Kernel {
       for (int a = 0; a < 6; ++a) b.u[a][j] = 0.0;
     }
     const double half_d2 = 0.5 * k.d2;
+    const v4d zero = {0, 0, 0, 0};
+    const v4i lane = {0, 1, 2, 3};
+    v4d e_sum = zero;
+    v4i valid = {0, 0, 0, 0};
     for (int j = 0; j < n4; j += 4) {
       const v4d x0 = load4(b.x[0] + j), x1 = load4(b.x[1] + j), x2 = load4(b.x[2] + j);
       const v4d u0 = load4(b.u[0] + j), u1 = load4(b.u[1] + j), u2 = load4(b.u[2] + j);
@@ -237,18 +243,21 @@ struct Kernel {
       const v4d c1 = u1 * x0 + u3 * x1 + u4 * x2;
       const v4d c2 = u2 * x0 + u4 * x1 + u5 * x2;
       v4d a = half_d2 * (x0 * c0 + x1 * c1 + x2 * c2);
-      const v4i within = a <= kMaxExponent;
+      const v4i within = (a <= kMaxExponent) & (lane + j < b.n);
       a = within ? a : kMaxExponent;  // keeps exp_neg in its domain; masked to 0 next
       const v4d e = (v4d)((v4i)exp_neg(a) & within);
+      e_sum += e;
+      valid -= (e != zero);  // a true lane is -1
       store4(b.c[0] + j, c0), store4(b.c[1] + j, c1), store4(b.c[2] + j, c2), store4(b.e + j, e);
     }
-    for (int j = b.n; j < n4; ++j) b.e[j] = 0.0;
-    int last_point = -1;
-    for (int j = 0; j < b.n; ++j) {
-      if (b.e[j] == 0.0) continue;
-      acc.cost += k.d1 * b.e[j];
-      if (b.point[j] != last_point) ++acc.num_valid, last_point = b.point[j];
+    acc.cost += k.d1 * ((e_sum[0] + e_sum[1]) + (e_sum[2] + e_sum[3]));
+    if (num_offsets == 1) {
+      acc.num_valid += size_t((valid[0] + valid[1]) + (valid[2] + valid[3]));
+      return;
     }
+    int last_point = -1;  // the pairs of a point are consecutive
+    for (int j = 0; j < b.n; ++j)
+      if (b.e[j] != 0.0 && b.point[j] != last_point) ++acc.num_valid, last_point = b.point[j];
   }
 
   // Folds the moments of the Gaussians the chunk touched into acc, four Gaussians per lane set
