@@ -148,20 +148,20 @@ struct Kernel {
     const int pt = b.points++;
     const uint64_t key = st.key[k];
     if (key == NdtMap::Impl::kEmpty) return;
-    int32_t candidates[27];
+    int32_t looked_up[27];
+    const int32_t* candidates = looked_up;
     int n = 0;
     // Consecutive points often share a voxel (the source is voxel-filtered, so spatially sorted).
     if (key != b.last_key) b.last_key = key, b.last_slot = map.find_slot(key);
     if (const NdtMap::Impl::Slot* slot = b.last_slot) {
       if (num_offsets == 1) {
-        candidates[n++] = slot->gaussian;
-      } else {
-        const int32_t* nb = map.neighbors[slot->voxel].data();
-        std::copy(nb, nb + num_offsets, candidates);
+        looked_up[n++] = slot->gaussian;
+      } else {  // read in place: a copy of the list was a memmove call per point (~6% of the time)
+        candidates = map.neighbors[slot->voxel].data();
         n = num_offsets;
       }
     } else {
-      for (int o = 1; o < num_offsets; ++o) candidates[n++] = map.find_gaussian_key(key + offset_keys[o]);
+      for (int o = 1; o < num_offsets; ++o) looked_up[n++] = map.find_gaussian_key(key + offset_keys[o]);
     }
     for (int m = 0; m < n; ++m) {
       const int gi = candidates[m];
@@ -255,9 +255,17 @@ struct Kernel {
       acc.num_valid += size_t((valid[0] + valid[1]) + (valid[2] + valid[3]));
       return;
     }
-    int last_point = -1;  // the pairs of a point are consecutive
-    for (int j = 0; j < b.n; ++j)
-      if (b.e[j] != 0.0 && b.point[j] != last_point) ++acc.num_valid, last_point = b.point[j];
+    // The pairs of a point are consecutive; branch-free (whether e is 0 is data-dependent noise to
+    // the branch predictor: the branchy loop was ~12% of a 7-neighbour alignment's time).
+    int last_point = -1;
+    size_t count = 0;
+    for (int j = 0; j < b.n; ++j) {
+      const bool live = b.e[j] != 0.0;
+      const int p = b.point[j];
+      count += size_t(live & (p != last_point));
+      last_point = live ? p : last_point;
+    }
+    acc.num_valid += count;
   }
 
   // Folds the moments of the Gaussians the chunk touched into acc, four Gaussians per lane set
