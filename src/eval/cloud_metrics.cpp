@@ -15,9 +15,7 @@ CloudDistanceStats nn_distance_stats(const std::vector<Eigen::Vector3d>& aligned
                                      double max_correspondence_m, int num_threads) {
   if (!(max_correspondence_m > 0.0))
     throw usage_error("max_correspondence_m", "must be > 0 m, got " + std::to_string(max_correspondence_m));
-  CloudDistanceStats s;
-  s.points = aligned.size();
-  if (aligned.empty()) return s;
+  if (aligned.empty()) return CloudDistanceStats{};
 
   // Distances in parallel, sums serially in point order: the result does not depend on num_threads.
   std::vector<double> d2(aligned.size());
@@ -31,20 +29,7 @@ CloudDistanceStats nn_distance_stats(const std::vector<Eigen::Vector3d>& aligned
       });
     });
   }
-  const double max2 = max_correspondence_m * max_correspondence_m;
-  double sum2 = 0, sum = 0, in2 = 0;
-  size_t inliers = 0;
-  for (double v : d2) {
-    sum2 += v;
-    sum += std::sqrt(v);
-    if (v <= max2) in2 += v, ++inliers;
-  }
-  const double n = static_cast<double>(aligned.size());
-  s.rmse_m = std::sqrt(sum2 / n);
-  s.mean_m = sum / n;
-  s.fitness = static_cast<double>(inliers) / n;
-  s.inlier_rmse_m = inliers ? std::sqrt(in2 / static_cast<double>(inliers)) : 0.0;
-  return s;
+  return distance_stats_from_sq(d2, max_correspondence_m);
 }
 
 CloudDistanceStats nn_distance_stats(const std::vector<Eigen::Vector3d>& aligned, const KdTree& fixed,
@@ -60,6 +45,28 @@ CloudDistanceStats nn_distance_stats(const std::vector<Eigen::Vector3d>& aligned
         return d2;
       },
       max_correspondence_m, num_threads);
+}
+
+CloudDistanceStats distance_stats_from_sq(const std::vector<double>& d2, double max_correspondence_m) {
+  if (!(max_correspondence_m > 0.0))
+    throw usage_error("max_correspondence_m", "must be > 0 m, got " + std::to_string(max_correspondence_m));
+  CloudDistanceStats s;
+  s.points = d2.size();
+  if (d2.empty()) return s;
+  const double max2 = max_correspondence_m * max_correspondence_m;
+  double sum2 = 0, sum = 0, in2 = 0;
+  size_t inliers = 0;
+  for (double v : d2) {
+    sum2 += v;
+    sum += std::sqrt(v);
+    if (v <= max2) in2 += v, ++inliers;
+  }
+  const double n = static_cast<double>(d2.size());
+  s.rmse_m = std::sqrt(sum2 / n);
+  s.mean_m = sum / n;
+  s.fitness = static_cast<double>(inliers) / n;
+  s.inlier_rmse_m = inliers ? std::sqrt(in2 / static_cast<double>(inliers)) : 0.0;
+  return s;
 }
 
 }  // namespace wearmap

@@ -15,6 +15,7 @@
 #include <cstring>
 #include <limits>
 
+#include "file_bytes.hpp"
 #include "format_columns.hpp"
 #include "format_readers.hpp"
 #include "wearmap/core/atomic_file.hpp"
@@ -330,7 +331,7 @@ std::string format_from_extension(const std::filesystem::path& path) {
 PointCloud read_cloud(const std::filesystem::path& path, ReadStats* stats) {
   const std::string format = format_from_extension(path);
   const std::string p = path.string();
-  const io::MappedFile file(p);
+  const io::FileBytes file(p);  // pread into a reused per-thread buffer (file_bytes.hpp)
   const std::string_view bytes = file.bytes();
   ReadStats local;
   ReadStats& st = stats ? *stats : local;

@@ -101,31 +101,44 @@ T load_at(const uint8_t* p) {
   return v;
 }
 
-template <typename XyzT>
-PointCloud decode_fast(const FastLayout& L, const uint8_t* data, size_t n, size_t stride, size_t* dropped) {
+// kAll: intensity, ring and time all present (the simulator's and most drivers' layout): the loop
+// without a test per attribute and point.
+template <typename XyzT, bool kAll>
+PointCloud decode_layout(const FastLayout& L, const uint8_t* data, size_t n, size_t stride, size_t* dropped) {
   PointCloud c;
+  const bool has_i = kAll || L.intensity >= 0, has_r = kAll || L.ring >= 0, has_t = kAll || L.time >= 0;
   c.xyz.resize(n);
-  if (L.intensity >= 0) c.intensity.resize(n);
-  if (L.ring >= 0) c.ring.resize(n);
-  if (L.time >= 0) c.time.resize(n);
+  if (has_i) c.intensity.resize(n);
+  if (has_r) c.ring.resize(n);
+  if (has_t) c.time.resize(n);
+  Eigen::Vector3d* xyz = c.xyz.data();
+  float* in = c.intensity.data();
+  uint16_t* ring = c.ring.data();
+  double* time = c.time.data();
   size_t k = 0;
   for (size_t i = 0; i < n; ++i) {
     const uint8_t* p = data + i * stride;
     const Eigen::Vector3d v(static_cast<double>(load_at<XyzT>(p + L.x)), static_cast<double>(load_at<XyzT>(p + L.y)),
                             static_cast<double>(load_at<XyzT>(p + L.z)));
     if (!v.allFinite()) continue;
-    c.xyz[k] = v;
-    if (L.intensity >= 0) c.intensity[k] = load_at<float>(p + L.intensity);
-    if (L.ring >= 0) c.ring[k] = load_at<uint16_t>(p + L.ring);
-    if (L.time >= 0) c.time[k] = load_at<double>(p + L.time);
+    xyz[k] = v;
+    if (has_i) in[k] = load_at<float>(p + L.intensity);
+    if (has_r) ring[k] = load_at<uint16_t>(p + L.ring);
+    if (has_t) time[k] = load_at<double>(p + L.time);
     ++k;
   }
   *dropped = n - k;
   c.xyz.resize(k);
-  if (L.intensity >= 0) c.intensity.resize(k);
-  if (L.ring >= 0) c.ring.resize(k);
-  if (L.time >= 0) c.time.resize(k);
+  if (has_i) c.intensity.resize(k);
+  if (has_r) c.ring.resize(k);
+  if (has_t) c.time.resize(k);
   return c;
+}
+
+template <typename XyzT>
+PointCloud decode_fast(const FastLayout& L, const uint8_t* data, size_t n, size_t stride, size_t* dropped) {
+  return L.intensity >= 0 && L.ring >= 0 && L.time >= 0 ? decode_layout<XyzT, true>(L, data, n, stride, dropped)
+                                                        : decode_layout<XyzT, false>(L, data, n, stride, dropped);
 }
 
 uint32_t u32_at(std::string_view bytes, size_t at) {

@@ -72,32 +72,49 @@ void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
   // whose slot is then known without a hash lookup.
   uint64_t last_key = 0;
   uint32_t last_slot = SlotTable::kNone;
-  for (const auto& p : points) {
+  // Deduplication in batches: the voxel keys of a batch are hashed and their table entries
+  // prefetched first (the map's table is tens of MB: a cache miss per point otherwise), then the
+  // points are looked up and inserted in their order, as one at a time would.
+  constexpr size_t kBatch = 32;
+  uint64_t vkey[kBatch], vhash[kBatch];
+  for (size_t b0 = 0; b0 < points.size(); b0 += kBatch) {
+    const size_t nb = std::min(kBatch, points.size() - b0);
     if (dedup_) {
-      const uint64_t vk = key_of_point(voxel_keys_, p);
-      bool inserted = false;
-      voxel_index_.find_or_insert(vk, static_cast<uint32_t>(voxel_key_of_.size()), voxel_key_of, &inserted);
-      if (!inserted) continue;
-      voxel_key_of_.push_back(vk);
-    }
-    const uint64_t ck = key_of_point(cells_keys_, p);
-    uint32_t slot = last_slot;
-    if (slot == SlotTable::kNone || ck != last_key) {
-      bool inserted = false;
-      slot = cells_index_.find_or_insert(ck, static_cast<uint32_t>(used_), cell_key_of, &inserted);
-      if (inserted) {
-        if (used_ == cells_.size()) cells_.emplace_back();
-        cells_[used_++].key = ck;
+      voxel_index_.reserve(voxel_index_.size() + nb, voxel_key_of);  // find_or_insert_hashed needs the room
+      for (size_t j = 0; j < nb; ++j) {
+        vkey[j] = key_of_point(voxel_keys_, points[b0 + j]);
+        vhash[j] = mix64(vkey[j]);
+        voxel_index_.prefetch(vhash[j]);
       }
-      last_key = ck, last_slot = slot;
     }
-    Cell& cell = cells_[slot];
-    const Eigen::Vector3f v = (p - *cells_keys_.origin).cast<float>();
-    if (cell.n % 4 == 0) cell.blocks.resize(cell.blocks.size() + kBlock, kFar);
-    float* b = cell.blocks.data() + cell.blocks.size() - kBlock + cell.n % 4;
-    b[0] = v.x(), b[4] = v.y(), b[8] = v.z();
-    ++cell.n;
-    ++points_;
+    for (size_t j = 0; j < nb; ++j) {
+      const Eigen::Vector3d& p = points[b0 + j];
+      if (dedup_) {
+        bool inserted = false;
+        voxel_index_.find_or_insert_hashed(vkey[j], vhash[j], static_cast<uint32_t>(voxel_key_of_.size()), voxel_key_of,
+                                           &inserted);
+        if (!inserted) continue;
+        voxel_key_of_.push_back(vkey[j]);
+      }
+      const uint64_t ck = key_of_point(cells_keys_, p);
+      uint32_t slot = last_slot;
+      if (slot == SlotTable::kNone || ck != last_key) {
+        bool inserted = false;
+        slot = cells_index_.find_or_insert(ck, static_cast<uint32_t>(used_), cell_key_of, &inserted);
+        if (inserted) {
+          if (used_ == cells_.size()) cells_.emplace_back();
+          cells_[used_++].key = ck;
+        }
+        last_key = ck, last_slot = slot;
+      }
+      Cell& cell = cells_[slot];
+      const Eigen::Vector3f v = (p - *cells_keys_.origin).cast<float>();
+      if (cell.n % 4 == 0) cell.blocks.resize(cell.blocks.size() + kBlock, kFar);
+      float* b = cell.blocks.data() + cell.blocks.size() - kBlock + cell.n % 4;
+      b[0] = v.x(), b[4] = v.y(), b[8] = v.z();
+      ++cell.n;
+      ++points_;
+    }
   }
 }
 
@@ -118,12 +135,74 @@ double NnGrid::nearest_sq(const Eigen::Vector3d& query) const {
   const double h = cell_m_;
   double margin = 1.0;  // distance (cells) from q to its own cell's faces
   for (int a = 0; a < 3; ++a) margin = std::min({margin, f[a], 1.0 - f[a]});
-  // gap[a][d + kMaxRings]: distance (m) along axis a from q to the cells at offset d (0 inside),
-  // filled ring by ring (most queries end in ring 0 or 1: no need for all 3 x 17 up front).
-  double gap[3][2 * kMaxRings + 1];
-  for (int a = 0; a < 3; ++a) gap[a][kMaxRings] = 0.0;
   const auto key_of = [this](uint32_t s) { return cells_[s].key; };
   double best = std::numeric_limits<double>::infinity();
+  // The cell at offset (dx, dy, dz) whose box is gap2 (squared) away: opened only when nearer
+  // than the best so far.
+  const auto visit = [&](int dx, int dy, int dz, double gap2) {
+    if (gap2 >= best) return;  // the whole cell is farther than the best
+    const uint32_t s = cells_index_.find(KeyPacker::pack(cx + dx, cy + dy, cz + dz), key_of);
+    if (s == SlotTable::kNone) return;
+    const float b = scan(cells_[s], q, static_cast<float>(std::min(best, 1e30)));
+    best = std::min(best, static_cast<double>(b));
+  };
+  // Ring 0: the query's own cell; done when the best is nearer than the cell's faces.
+  visit(0, 0, 0, 0.0);
+  const double bound0 = h * margin;
+  if (best <= bound0 * bound0) return best;
+  // Ring 1 (70% of the evaluation's queries end here): per axis the offsets -1 / +1 whose face
+  // alone is nearer than the best; only the cells of those offsets, nearest first (the faces, then
+  // the edges, then the corners), each still tested against the best as it shrinks.
+  double g2[3][3];  // g2[a][d + 1]: squared distance along axis a to the cells at offset d
+  int nd[3];         // per axis, the offsets -1 / +1 within reach: od[a][0, nd[a])
+  int od[3][2];
+  for (int a = 0; a < 3; ++a) {
+    const double gm = f[a] * h, gp = (1.0 - f[a]) * h;
+    g2[a][0] = gm * gm, g2[a][1] = 0.0, g2[a][2] = gp * gp;
+    nd[a] = 0;
+    if (g2[a][0] < best) od[a][nd[a]++] = -1;
+    if (g2[a][2] < best) od[a][nd[a]++] = 1;
+  }
+  for (int a = 0; a < 3; ++a)  // the faces
+    for (int i = 0; i < nd[a]; ++i) {
+      int o[3] = {0, 0, 0};
+      o[a] = od[a][i];
+      visit(o[0], o[1], o[2], g2[a][o[a] + 1]);
+    }
+  for (int a = 0; a < 3; ++a) {  // the edges: offsets on axes a and b, none on the third
+    const int b = (a + 1) % 3;
+    for (int i = 0; i < nd[a]; ++i)
+      for (int j = 0; j < nd[b]; ++j) {
+        int o[3] = {0, 0, 0};
+        o[a] = od[a][i], o[b] = od[b][j];
+        visit(o[0], o[1], o[2], g2[a][o[a] + 1] + g2[b][o[b] + 1]);
+      }
+  }
+  for (int k = 0; k < nd[2]; ++k)  // the corners
+    for (int j = 0; j < nd[1]; ++j)
+      for (int i = 0; i < nd[0]; ++i) {
+        const int dx = od[0][i], dy = od[1][j], dz = od[2][k];
+        visit(dx, dy, dz, g2[0][dx + 1] + g2[1][dy + 1] + g2[2][dz + 1]);
+      }
+  const double bound1 = h * (1.0 + margin);
+  if (best <= bound1 * bound1) return best;
+  return nearest_far(q, f, cx, cy, cz, margin, best);
+}
+
+// Rings 2..kMaxRings (rare: nothing within a cell of the query), then the brute-force fallback.
+double NnGrid::nearest_far(const float q[3], const Eigen::Vector3d& f, int64_t cx, int64_t cy, int64_t cz,
+                           double margin, double best) const {
+  const double h = cell_m_;
+  // gap[a][d + kMaxRings]: distance (m) along axis a from q to the cells at offset d (0 inside).
+  double gap[3][2 * kMaxRings + 1];
+  for (int a = 0; a < 3; ++a) {
+    gap[a][kMaxRings] = 0.0;
+    for (int r = 1; r <= kMaxRings; ++r) {
+      gap[a][kMaxRings + r] = (r - f[a]) * h;
+      gap[a][kMaxRings - r] = (r - 1 + f[a]) * h;  // (-d - 1 + f) at d = -r
+    }
+  }
+  const auto key_of = [this](uint32_t s) { return cells_[s].key; };
   const auto visit = [&](int dx, int dy, int dz) {
     const double gx = gap[0][dx + kMaxRings], gy = gap[1][dy + kMaxRings], gz = gap[2][dz + kMaxRings];
     if (gx * gx + gy * gy + gz * gz >= best) return;  // the whole cell is farther than the best
@@ -132,15 +211,9 @@ double NnGrid::nearest_sq(const Eigen::Vector3d& query) const {
     const float b = scan(cells_[s], q, static_cast<float>(std::min(best, 1e30)));
     best = std::min(best, static_cast<double>(b));
   };
-  for (int r = 0; r <= kMaxRings; ++r) {
-    if (r > 0)
-      for (int a = 0; a < 3; ++a) {
-        gap[a][kMaxRings + r] = (r - f[a]) * h;
-        gap[a][kMaxRings - r] = (r - 1 + f[a]) * h;  // (-d - 1 + f) at d = -r
-      }
+  for (int r = 2; r <= kMaxRings; ++r) {
     // Per axis, the offsets whose gap alone is below the best: a cell outside that box is farther
     // than the best (visit() would skip it), so only the ring's cells inside it are looked at.
-    // A query whose nearest point is a few cm away opens 1-3 cells of ring 1 instead of testing 26.
     int lo[3], hi[3];
     for (int a = 0; a < 3; ++a) {
       lo[a] = -r, hi[a] = r;
@@ -153,14 +226,14 @@ double NnGrid::nearest_sq(const Eigen::Vector3d& query) const {
           for (int dx = lo[0]; dx <= hi[0]; ++dx) visit(dx, dy, dz);
         } else {
           if (lo[0] == -r) visit(-r, dy, dz);
-          if (r > 0 && hi[0] == r) visit(r, dy, dz);
+          if (hi[0] == r) visit(r, dy, dz);
         }
       }
     // Every cell not visited yet is at least this far from q.
     const double bound = h * (r + margin);
     if (best <= bound * bound) return best;
   }
-  return brute_force_sq(q);
+  return std::min(best, brute_force_sq(q));
 }
 
 size_t NnGrid::memory_bytes() const {

@@ -6,7 +6,9 @@
 //
 // Query: the cells are visited in rings of growing Chebyshev distance around the query's cell; a
 // cell is opened only when its box is nearer than the best distance so far, and the search stops
-// once the best distance is <= the distance to everything outside the rings visited. Exact. A query
+// once the best distance is <= the distance to everything outside the rings visited. Rings 0 and 1
+// (where nearly every query of the evaluation ends) are unrolled: the own cell, then only the faces,
+// edges and corners on the sides within reach of the best. Exact. A query
 // with no point within kMaxRings cells (2 m at the 0.25 m default) falls back to a scan of every
 // point (exact too; rare: a point that far from everything earlier seen).
 #include <Eigen/Core>
@@ -48,6 +50,9 @@ class NnGrid {
   // min(best, squared distance from q to each point of c), q relative to the origin.
   static float scan(const Cell& c, const float q[3], float best);
   double brute_force_sq(const float q[3]) const;
+  // nearest_sq() beyond ring 1: best is the distance found in rings 0 and 1.
+  double nearest_far(const float q[3], const Eigen::Vector3d& f, int64_t cx, int64_t cy, int64_t cz, double margin,
+                     double best) const;
 
   double cell_m_;
   KeyPacker cells_keys_;

@@ -7,9 +7,11 @@
 
 namespace wearmap {
 namespace {
-// 0.25 m cells: at the 5 cm eval voxel a cell holds up to ~25 surface points, and a query with a
-// neighbour a few cm away usually opens one to four cells.
-constexpr double kCellM = 0.25;
+// 0.35 m cells: at the 5 cm eval voxel a cell holds up to ~50 surface points; most queries end in
+// the query's cell or open one to three neighbours. The cell size changes no result (the search is
+// exact), only its cost: evaluation instructions of 30 sweeps (callgrind, session 5) at 0.15 / 0.25
+// / 0.35 / 0.5 / 0.7 m: 507 / 424 / 398 / 405 / 438 M.
+constexpr double kCellM = 0.35;
 }  // namespace
 
 SweepEvaluator::SweepEvaluator(const RunConfig& c, int num_threads)
@@ -22,14 +24,20 @@ void SweepEvaluator::evaluate(const OdometryFrame& f, FrameRecord& rec) {
   for (size_t i = 0; i < aligned.size(); ++i) aligned[i] = f.T_world_body * f.points_body[i];
   const double dmax = config_.eval_max_correspondence_m;
   const double cap2 = config_.eval_radius_m * config_.eval_radius_m;
+  // Squared distances to a fixed cloud, capped; serially without the std::function call per query
+  // (the pipeline's evaluation thread passes 1 thread), else in parallel: the same values.
+  const auto stats = [&](const detail::NnGrid& g) {
+    if (threads_ != 1)
+      return nn_distance_stats(
+          aligned, [&](const Eigen::Vector3d& p) { return std::min(g.nearest_sq(p), cap2); }, dmax, threads_);
+    d2_.resize(aligned.size());
+    for (size_t i = 0; i < aligned.size(); ++i) d2_[i] = std::min(g.nearest_sq(aligned[i]), cap2);
+    return distance_stats_from_sq(d2_, dmax);
+  };
   if (!f.first && !prev_.empty()) {
-    const CloudDistanceStats sp = nn_distance_stats(
-        aligned, [&](const Eigen::Vector3d& p) { return std::min(prev_.nearest_sq(p), cap2); }, dmax, threads_);
+    const CloudDistanceStats sp = stats(prev_);
     rec.rmse_prev_m = sp.rmse_m;
-    CloudDistanceStats s = sp;
-    if (to_map_ && !map_.empty())
-      s = nn_distance_stats(
-          aligned, [&](const Eigen::Vector3d& p) { return std::min(map_.nearest_sq(p), cap2); }, dmax, threads_);
+    const CloudDistanceStats s = to_map_ && !map_.empty() ? stats(map_) : sp;
     rec.rmse_m = s.rmse_m;
     rec.inlier_rmse_m = s.inlier_rmse_m;
     rec.fitness = s.fitness;
@@ -37,9 +45,13 @@ void SweepEvaluator::evaluate(const OdometryFrame& f, FrameRecord& rec) {
   if (!f.added_to_map) return;  // a rejected sweep is no fixed cloud for the next ones
   // Only the positions: the fixed clouds keep no attributes (no copy and no averaging of them);
   // the buffers and the previous sweep's grid cells are reused sweep after sweep.
-  raw_world_.xyz.assign(f.deskewed_body.xyz.begin(), f.deskewed_body.xyz.end());
-  transform_in_place(raw_world_, f.T_world_body);
-  voxel_downsample_xyz(raw_world_.xyz, config_.eval_voxel_m, world_);
+  // transform_in_place's arithmetic (R * p + t), straight from the frame's cloud (no copy first).
+  const Eigen::Matrix3d R = f.T_world_body.linear();
+  const Eigen::Vector3d t = f.T_world_body.translation();
+  const std::vector<Eigen::Vector3d>& body = f.deskewed_body.xyz;
+  raw_world_.resize(body.size());
+  for (size_t i = 0; i < body.size(); ++i) raw_world_[i] = R * body[i] + t;
+  voxel_downsample_xyz(raw_world_, config_.eval_voxel_m, world_);
   prev_.clear();
   prev_.add(world_);
   if (to_map_) map_.add(world_);

@@ -34,8 +34,8 @@ class SweepEvaluator {
   detail::NnGrid map_;   // scan-to-map fixed cloud
   detail::NnGrid prev_;  // the previous accepted sweep
   // Working buffers, reused sweep after sweep (no page faults on fresh memory per sweep).
-  std::vector<Eigen::Vector3d> aligned_, world_;
-  PointCloud raw_world_;
+  std::vector<Eigen::Vector3d> aligned_, raw_world_, world_;
+  std::vector<double> d2_;
 };
 
 }  // namespace wearmap

@@ -94,14 +94,18 @@ Extent scan_extent(const std::vector<Eigen::Vector3d>& xyz, double voxel_m) {
   for (size_t i = 0; i < xyz.size(); ++i) {
     const Eigen::Vector3d& p = xyz[i];
     if (!p.allFinite()) continue;
-    if ((p.cwiseAbs() * inv).maxCoeff() > 1e18)
-      throw usage_error("voxel_downsample", "point " + std::to_string(i) +
-                                                " is too far from the origin for voxel size " +
-                                                std::to_string(voxel_m) + " m");
     ++e.n_finite;
     e.lo = e.lo.cwiseMin(p);
     e.hi = e.hi.cwiseMax(p);
   }
+  // The range check on the extent (the largest |coordinate| is at lo or hi); the offending point
+  // is looked for only when there is one.
+  if (e.n_finite > 0 && (e.lo.cwiseAbs().cwiseMax(e.hi.cwiseAbs()) * inv).maxCoeff() > 1e18)
+    for (size_t i = 0; i < xyz.size(); ++i)
+      if (xyz[i].allFinite() && (xyz[i].cwiseAbs() * inv).maxCoeff() > 1e18)
+        throw usage_error("voxel_downsample", "point " + std::to_string(i) +
+                                                  " is too far from the origin for voxel size " +
+                                                  std::to_string(voxel_m) + " m");
   return e;
 }
 
@@ -281,11 +285,20 @@ void voxel_downsample_xyz(const std::vector<Eigen::Vector3d>& xyz, double voxel_
   acc.clear();
   uint64_t* table = s.table.data();
   uint32_t* slot = s.slot.data();
+  // Consecutive points of a scan line often share a voxel (at 5 cm, two or three of them): that
+  // voxel's accumulator is taken without the hash probe.
+  uint64_t last_key = ~uint64_t{0};  // no key has all 64 bits set (at most 63 are used)
+  XyzScratch::Acc* last = nullptr;
   for (size_t i = 0; i < xyz.size(); ++i) {
     const Eigen::Vector3d& p = xyz[i];
     if (!p.allFinite()) continue;
     const Voxel v = voxel_of(p, inv);
     const uint64_t key = (uint64_t(v[0] - lo[0]) << (by + bz)) | (uint64_t(v[1] - lo[1]) << bz) | uint64_t(v[2] - lo[2]);
+    if (key == last_key) {
+      last->sum += p;
+      ++last->n;
+      continue;
+    }
     size_t h = static_cast<size_t>(((key + 1) * 0x9E3779B97F4A7C15ULL) >> shift);  // Fibonacci hashing
     while (table[h] != 0 && table[h] != key + 1) h = (h + 1) & mask;
     if (table[h] == 0) {
@@ -296,6 +309,7 @@ void voxel_downsample_xyz(const std::vector<Eigen::Vector3d>& xyz, double voxel_
     XyzScratch::Acc& a = acc[slot[h]];
     a.sum += p;
     ++a.n;
+    last_key = key, last = &a;
   }
   const size_t m = s.acc.size();
   s.voxels.resize(m);

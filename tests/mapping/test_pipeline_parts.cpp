@@ -69,6 +69,29 @@ TEST(NnGrid, NearestMatchesBruteForceNearAndFar) {
   EXPECT_TRUE(std::isinf(detail::NnGrid(0.25).nearest_sq(offset)));
 }
 
+// The evaluation's case: queries 0-8 cm from the surfaces (the nearest point in the query's cell or
+// one of its 26 neighbours, the rings the search handles without its general loop), at every
+// position inside a cell, against brute force on the same float coordinates' round-off (1e-6 m).
+TEST(NnGrid, NearSurfaceQueriesMatchBruteForce) {
+  std::mt19937 rng(13);
+  const Eigen::Vector3d offset(500000.0, 5000000.0, 100.0);
+  const std::vector<Eigen::Vector3d> pts = room(rng, 6000, offset);  // sparse: 1-3 points per 25 cm cell
+  detail::NnGrid grid(0.25);
+  grid.add(pts);
+  std::uniform_real_distribution<double> jitter(-0.08, 0.08);
+  std::uniform_int_distribution<size_t> pick(0, pts.size() - 1);
+  int beyond_own_cell = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector3d q = pts[pick(rng)] + Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng));
+    const double ref = std::sqrt(brute_nearest_sq(pts, q));
+    const Eigen::Vector3d u = (q - pts[0]) / 0.25;  // the grid's cells start at its first point
+    const Eigen::Vector3d fr = u - u.array().floor().matrix();
+    beyond_own_cell += ref > 0.25 * std::min({fr.minCoeff(), 1.0 - fr.maxCoeff()});
+    ASSERT_NEAR(std::sqrt(grid.nearest_sq(q)), ref, 1e-6) << "query " << i;
+  }
+  EXPECT_GT(beyond_own_cell, 1000) << "most queries must need the neighbouring cells";
+}
+
 // A cleared and refilled grid (what the evaluation does with the previous sweep every sweep, its
 // cells' memory reused) answers exactly like a fresh grid of the same points, bit for bit, near and
 // beyond the ring search; cleared, it is empty.

@@ -164,6 +164,26 @@ TEST(VoxelGrid, PositionsOnlyVariantIsBitIdentical) {
   EXPECT_THROW(voxel_downsample_xyz(clouds[0].xyz, 0.0, out), Error);
 }
 
+// A point whose voxel index does not fit (|x| / voxel > 1e18) is a usage error naming the first such
+// finite point, in both paths; a non-finite point before it is skipped, a far one is not.
+TEST(VoxelGrid, PointTooFarFromOriginIsNamed) {
+  PointCloud c;
+  c.xyz = {{0.0, 0.0, 0.0}, {NAN, 1e30, 0.0}, {1.0, 2.0, 3.0}, {0.0, -5e16, 0.0}, {1e17, 0.0, 0.0}};
+  for (int path = 0; path < 2; ++path) {
+    try {
+      std::vector<Eigen::Vector3d> out;
+      if (path == 0) voxel_downsample(c, 0.01, 1);
+      else voxel_downsample_xyz(c.xyz, 0.01, out);
+      ADD_FAILURE() << "no error, path " << path;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("point 3 is too far"), std::string::npos) << e.what();
+    }
+  }
+  c.xyz[3] = {0.0, -5e15, 0.0};  // 5e17 voxels: fits
+  c.xyz[4] = {1e15, 0.0, 0.0};
+  EXPECT_NO_THROW(voxel_downsample(c, 0.01, 1));
+}
+
 // Voxel indices from the library's floor (no libm call) agree with std::floor on faces and
 // just off them: every point of a voxel face lands in the voxel above it, as floor() says.
 TEST(VoxelGrid, FaceAndNearFacePointsFollowStdFloor) {

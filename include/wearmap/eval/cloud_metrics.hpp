@@ -26,4 +26,8 @@ CloudDistanceStats nn_distance_stats(const std::vector<Eigen::Vector3d>& aligned
                                      const std::function<double(const Eigen::Vector3d&)>& nearest_sq,
                                      double max_correspondence_m, int num_threads = 1);
 
+// The statistics of given squared nearest-neighbour distances, d2[i] for point i (the sums in
+// point order: what nn_distance_stats() computes from the distances it finds).
+CloudDistanceStats distance_stats_from_sq(const std::vector<double>& d2, double max_correspondence_m);
+
 }  // namespace wearmap

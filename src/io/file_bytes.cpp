@@ -1,0 +1,84 @@
+#include "file_bytes.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "wearmap/core/error.hpp"
+
+namespace wearmap::io {
+namespace {
+
+// Larger files get a buffer of their own, freed after the parse (a one-off big cloud does not pin
+// its memory for the thread's life).
+constexpr size_t kReuseMaxBytes = size_t{64} << 20;
+
+struct ThreadBuffer {
+  std::vector<char> bytes;
+  bool busy = false;
+};
+
+ThreadBuffer& thread_buffer() {
+  thread_local ThreadBuffer t;
+  return t;
+}
+
+// Reads the whole of fd (size bytes per fstat, or until EOF for a pipe / special file) into out.
+void read_all(int fd, const std::string& path, size_t size, std::vector<char>& out, size_t& got) {
+  got = 0;
+  if (out.size() < size + 1) out.resize(size + 1);  // + 1: growth is noticed at EOF
+  for (;;) {
+    if (got == out.size()) out.resize(out.size() * 2);
+    const ssize_t r = ::pread(fd, out.data() + got, out.size() - got, static_cast<off_t>(got));
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      throw Error(path, std::string("read failed: ") + std::strerror(errno));
+    }
+    if (r == 0) return;
+    got += static_cast<size_t>(r);
+  }
+}
+
+struct Fd {
+  int fd;
+  ~Fd() { ::close(fd); }
+};
+
+}  // namespace
+
+FileBytes::FileBytes(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(path, std::string("cannot open: ") + std::strerror(errno));
+  const Fd guard{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw Error(path, std::string("cannot stat: ") + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw Error(path, "is a directory, not a file");
+  const size_t size = S_ISREG(st.st_mode) && st.st_size > 0 ? static_cast<size_t>(st.st_size) : 0;
+  ThreadBuffer& t = thread_buffer();
+  std::vector<char>* buf = nullptr;
+  if (!t.busy && size < kReuseMaxBytes) {
+    t.busy = true;
+    busy_ = &t.busy;
+    buf = &t.bytes;
+  } else {
+    own_ = std::make_unique<std::vector<char>>();
+    buf = own_.get();
+  }
+  size_t got = 0;
+  try {
+    read_all(fd, path, size, *buf, got);
+  } catch (...) {
+    if (busy_) *busy_ = false;
+    throw;
+  }
+  view_ = std::string_view(buf->data(), got);
+}
+
+FileBytes::~FileBytes() {
+  if (busy_) *busy_ = false;
+}
+
+}  // namespace wearmap::io
