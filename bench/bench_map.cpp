@@ -61,8 +61,10 @@ const std::vector<WorldSweep>& world_sweeps(double seconds) {
   return sweeps;
 }
 
-// The output map before (b724798): open addressing (8-byte entries, load <= 1/2) over 40-byte
-// records in 4 MB chunks, software-prefetched batch insert.
+// The output map before: open addressing (8-byte entries) over 40-byte records, point-by-point
+// software-prefetched batch insert. HashCentroidMap<4 << 20, 50> is b724798 (4 MB - 24 B calloc'ed
+// chunks, load <= 1/2); <8 << 20, 75> is 4e1102f (session 4: 8 MB mmap'ed chunks, load <= 3/4); both with the inline floor of f7cb3a2.
+template <size_t kChunkBytes, unsigned kLoadPercent>
 class HashCentroidMap {
  public:
   explicit HashCentroidMap(double voxel_m) { packer_.inv = 1.0 / voxel_m; }
@@ -77,8 +79,8 @@ class HashCentroidMap {
     keys_.resize(n);
     hashes_.resize(n);
     for (size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d q = ((points[i] - origin) * inv).array().floor();
-      keys_[i] = detail::KeyPacker::pack(int64_t(q.x()), int64_t(q.y()), int64_t(q.z()));
+      const Eigen::Vector3d q = (points[i] - origin) * inv;
+      keys_[i] = detail::KeyPacker::pack(floor_i64(q.x()), floor_i64(q.y()), floor_i64(q.z()));
       hashes_[i] = detail::mix64(keys_[i]);
     }
     index_.reserve(index_.size() + n, key_of);
@@ -127,10 +129,10 @@ class HashCentroidMap {
     float intensity_sum = 0.0f;
     uint32_t count = 0, sweep = 0;
   };
-  static constexpr uint32_t kChunk = (uint32_t{4} << 20) / sizeof(Acc);
+  static constexpr uint32_t kChunk = kChunkBytes / sizeof(Acc);
   Acc& acc(uint32_t s) { return static_cast<Acc*>(chunks_[s / kChunk].data())[s % kChunk]; }
   detail::KeyPacker packer_;
-  detail::SlotTable index_;
+  detail::SlotTable index_{kLoadPercent};
   std::vector<detail::ZeroedBuffer> chunks_;
   size_t count_ = 0;
   std::vector<uint64_t> keys_, hashes_;
@@ -157,11 +159,45 @@ void map_build(benchmark::State& state) {
 }
 
 void BM_MapAdd_Current(benchmark::State& state) { map_build<CentroidVoxelMap>(state); }
-void BM_MapAdd_HashBaseline(benchmark::State& state) { map_build<HashCentroidMap>(state); }
+void BM_MapAdd_HashBaseline(benchmark::State& state) { map_build<HashCentroidMap<4u << 20, 50>>(state); }
+void BM_MapAdd_Session4(benchmark::State& state) { map_build<HashCentroidMap<8u << 20, 75>>(state); }
+
+// Not a timing: how many of a batch's points the per-point merge (consecutive-duplicate shortcut)
+// and the grouped merge (one probe per distinct voxel of the batch) look up in the map.
+void BM_MapAdd_Lookups(benchmark::State& state) {
+  const auto& sweeps = world_sweeps(static_cast<double>(state.range(0)));
+  double points = 0, runs = 0, distinct = 0, cached = 0;
+  for (auto _ : state) {
+    points = runs = distinct = cached = 0;
+    for (const auto& s : sweeps) {
+      detail::KeyPacker p;
+      p.inv = 50.0;
+      p.origin = sweeps[0].xyz[0];
+      std::vector<uint64_t> keys;
+      for (const auto& x : s.xyz) keys.push_back(p.key(x));
+      points += keys.size();
+      for (size_t i = 0; i < keys.size(); ++i) runs += i == 0 || keys[i] != keys[i - 1];
+      std::vector<uint64_t> recent(256, ~0ULL);  // CentroidVoxelMap::add's cache of recent keys
+      for (uint64_t k : keys) {
+        uint64_t& r = recent[detail::mix64(k) & 255];
+        cached += r == k;
+        r = k;
+      }
+      std::sort(keys.begin(), keys.end());
+      distinct += std::unique(keys.begin(), keys.end()) - keys.begin();
+    }
+  }
+  state.counters["points_per_batch"] = points / static_cast<double>(sweeps.size());
+  state.counters["per_point_lookups_share"] = runs / points;
+  state.counters["distinct_voxels_share"] = distinct / points;
+  state.counters["recent_cache_hit_share"] = cached / points;
+}
 
 }  // namespace
 
 BENCHMARK(BM_MapAdd_Current)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_MapAdd_HashBaseline)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_MapAdd_Session4)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_MapAdd_Lookups)->Arg(20)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 BENCHMARK_MAIN();

@@ -94,6 +94,16 @@ class ZeroedBuffer {
   size_t map_bytes_ = 0, bytes_ = 0;
 };
 
+// Asks for transparent huge pages on the whole 2 MB pages inside [p, p + bytes) of memory not yet
+// touched (a large reserve() is mmap'ed by glibc): each first touch of a 4 KB page is a page fault,
+// and on this project's VM a fault is expensive (the cloud of the 65 s walk's map: 54k of them).
+inline void advise_huge_pages(const void* p, size_t bytes) {
+  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+  const uintptr_t a = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t b = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);  // a hint: ignored where THP is off
+}
+
 inline uint64_t mix64(uint64_t k) {  // splitmix64 finalizer: voxel keys are highly regular
   k ^= k >> 30;
   k *= 0xbf58476d1ce4e5b9ULL;

@@ -5,6 +5,7 @@
 #include <type_traits>
 #include <unordered_map>
 
+#include "map_table.hpp"
 #include "voxel_hash.hpp"
 
 namespace wearmap {
@@ -42,7 +43,7 @@ static_assert(size_t{kChunk} * sizeof(Acc) >= (size_t{4} << 20), "chunks must ta
 
 struct CentroidVoxelMap::Impl {
   KeyPacker packer;
-  detail::SlotTable index{75};  // key -> slot (insertion order); load <= 3/4: see SlotTable
+  detail::MapTable index{75};  // key -> slot (insertion order); load <= 3/4 (session 4: the 650 s peak)
   std::vector<detail::ZeroedBuffer> chunks;
   size_t count = 0;
   bool has_intensity = false;
@@ -53,6 +54,12 @@ struct CentroidVoxelMap::Impl {
   Acc& append() {
     if (count % kChunk == 0) chunks.emplace_back(size_t{kChunk} * sizeof(Acc));
     return acc(static_cast<uint32_t>(count++));
+  }
+  // Both cache lines of a record that straddles two (a 40-byte record does at half the positions).
+  void prefetch_record(uint32_t slot) const {
+    const char* p = reinterpret_cast<const char*>(&acc(slot));
+    __builtin_prefetch(p);
+    __builtin_prefetch(p + sizeof(Acc) - 1);
   }
 };
 
@@ -80,9 +87,11 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
     m.keys[i] = KeyPacker::pack(floor_i64(q.x()), floor_i64(q.y()), floor_i64(q.z()));
     m.hashes[i] = detail::mix64(m.keys[i]);
   }
-  m.index.reserve(m.index.size() + n, key_of);
+  m.index.reserve(m.index.size() + n);
   // Software pipeline over the points: the table entry of point i + kAhead is prefetched, the record
   // of point i + kAhead / 2 (found from its now cached entry) too, then point i is accumulated.
+  // (Skipping the probe of a point whose voxel an earlier point of the batch just had, through a
+  // small cache of recent keys, was tried: 23% fewer probes, not faster: those lines were in cache.)
   constexpr size_t kAhead = 16;
   for (size_t i = 0; i < std::min(n, kAhead); ++i) m.index.prefetch(m.hashes[i]);
   uint64_t last_key = ~0ULL;  // consecutive points of a scan line often share a voxel
@@ -91,13 +100,13 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
     if (i + kAhead < n) m.index.prefetch(m.hashes[i + kAhead]);
     if (i + kAhead / 2 < n) {
       const uint32_t s = m.index.peek(m.hashes[i + kAhead / 2]);
-      if (s != detail::SlotTable::kNone && s < m.count) __builtin_prefetch(&m.acc(s));
+      if (s != detail::MapTable::kNone && s < m.count) m.prefetch_record(s);
     }
     const uint64_t k = m.keys[i];
     uint32_t slot = last_slot;
     if (k != last_key) {
       bool inserted = false;
-      slot = m.index.find_or_insert_hashed(k, m.hashes[i], static_cast<uint32_t>(m.count), key_of, &inserted);
+      slot = m.index.find_or_insert(k, m.hashes[i], static_cast<uint32_t>(m.count), key_of, &inserted);
       if (inserted) {
         Acc& a = m.append();
         a.key = k;
@@ -167,9 +176,12 @@ PointCloud CentroidVoxelMap::take_cloud() {
   out.time.reserve(m.count);
   out.sweep.reserve(m.count);
   if (m.has_intensity) out.intensity.reserve(m.count);
-  m.index = detail::SlotTable();
-  m.keys = {};
-  m.hashes = {};
+  detail::advise_huge_pages(out.xyz.data(), out.xyz.capacity() * sizeof(Eigen::Vector3d));
+  detail::advise_huge_pages(out.time.data(), out.time.capacity() * sizeof(double));
+  detail::advise_huge_pages(out.sweep.data(), out.sweep.capacity() * sizeof(uint32_t));
+  detail::advise_huge_pages(out.intensity.data(), out.intensity.capacity() * sizeof(float));
+  m.index = detail::MapTable();
+  m.keys = m.hashes = {};
   for (size_t c = 0; c < m.chunks.size(); ++c) {
     const Acc* accs = static_cast<const Acc*>(m.chunks[c].data());
     const size_t n = std::min<size_t>(kChunk, m.count - c * kChunk);

@@ -40,33 +40,63 @@ double colour_value(const PointCloud& c, ColorBy by, size_t i) {
   return 0.0;
 }
 
-// The finite values of the points drawn (z <= max_z), for the colour range only: one double per
-// point, built and consumed once (a map of millions of points, two views rendered at once).
-std::vector<double> colour_values(const PointCloud& c, ColorBy by, double max_z) {
-  if (by == ColorBy::Sweep && !c.has_sweep()) throw usage_error("render", "colour by sweep, but the cloud has no sweep attribute");
-  if (by == ColorBy::Intensity && !c.has_intensity())
-    throw usage_error("render", "colour by intensity, but the cloud has no intensity");
+// Calls f(value) for the finite values of the points drawn (z <= max_z).
+template <class F>
+void for_each_colour_value(const PointCloud& c, ColorBy by, double max_z, F&& f) {
   const bool cut = max_z < std::numeric_limits<double>::infinity();
-  std::vector<double> v;
-  v.reserve(c.size());
   for (size_t i = 0; i < c.size(); ++i) {
     if (cut && !(c.xyz[i].z() <= max_z)) continue;
     const double x = colour_value(c, by, i);
-    if (std::isfinite(x)) v.push_back(x);
+    if (std::isfinite(x)) f(x);
   }
-  return v;
 }
 
-// 1st and 99th percentile of the values (reordered in place): a few stray points must not
-// flatten the colours.
-std::pair<double, double> robust_range(std::vector<double>&& v) {
-  if (v.empty()) return {0.0, 1.0};
-  const size_t n = v.size() - 1;
+// 1st and 99th percentile of the finite values of the points drawn: a few stray points must not
+// flatten the colours. Exactly the values nth_element gives on a copy of all of them, without the
+// copy (a double per point of a map of millions, and its page faults): a histogram of the values
+// (the bin is monotone in the value, so the sorted order is bin by bin) tells the two bins holding
+// the two ranks; only those bins' values are copied and selected in.
+std::pair<double, double> robust_range(const PointCloud& c, ColorBy by, double max_z) {
+  if (by == ColorBy::Sweep && !c.has_sweep()) throw usage_error("render", "colour by sweep, but the cloud has no sweep attribute");
+  if (by == ColorBy::Intensity && !c.has_intensity())
+    throw usage_error("render", "colour by intensity, but the cloud has no intensity");
+  size_t count = 0;
+  double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
+  for_each_colour_value(c, by, max_z, [&](double x) {
+    ++count;
+    vmin = std::min(vmin, x);
+    vmax = std::max(vmax, x);
+  });
+  if (count == 0) return {0.0, 1.0};
+  const size_t n = count - 1;
   const size_t ilo = static_cast<size_t>(std::floor(0.01 * double(n))), ihi = static_cast<size_t>(std::ceil(0.99 * double(n)));
-  std::nth_element(v.begin(), v.begin() + long(ilo), v.end());
-  const double lo = v[ilo];
-  std::nth_element(v.begin(), v.begin() + long(ihi), v.end());
-  return {lo, v[ihi]};
+  constexpr size_t kBins = size_t{1} << 16;
+  double scale = double(kBins) / (vmax - vmin);
+  if (!std::isfinite(scale) || !std::isfinite(vmax - vmin)) scale = 0.0;  // all values equal (or an extreme range): one bin
+  const auto bin = [vmin, scale](double x) {
+    return scale == 0.0 ? size_t{0} : std::min(kBins - 1, static_cast<size_t>((x - vmin) * scale));
+  };
+  std::vector<size_t> hist(kBins, 0);
+  for_each_colour_value(c, by, max_z, [&](double x) { ++hist[bin(x)]; });
+  // The bin of rank r and the rank of r within it.
+  const auto locate = [&hist](size_t r) {
+    size_t b = 0;
+    while (r >= hist[b]) r -= hist[b++];
+    return std::pair<size_t, size_t>(b, r);
+  };
+  const auto [blo, rlo] = locate(ilo);
+  const auto [bhi, rhi] = locate(ihi);
+  std::vector<double> vlo, vhi;
+  vlo.reserve(hist[blo]);
+  vhi.reserve(hist[bhi]);
+  for_each_colour_value(c, by, max_z, [&](double x) {
+    const size_t k = bin(x);
+    if (k == blo) vlo.push_back(x);
+    if (k == bhi) vhi.push_back(x);
+  });
+  std::nth_element(vlo.begin(), vlo.begin() + long(rlo), vlo.end());
+  std::nth_element(vhi.begin(), vhi.begin() + long(rhi), vhi.end());
+  return {vlo[rlo], vhi[rhi]};
 }
 
 double nice_length(double max_m) {  // the largest 1/2/5 x 10^k not above max_m
@@ -110,7 +140,8 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   cloud.check_consistent();
   const bool top = o.view == View::Top;
   auto uv = [top](const Eigen::Vector3d& p) { return Eigen::Vector2d(p.x(), top ? p.y() : p.z()); };
-  std::vector<double> values = colour_values(cloud, o.color, o.max_z);
+  // The colour range first: it throws for a missing colour attribute before anything is allocated.
+  const std::pair<double, double> range = robust_range(cloud, o.color, o.max_z);
   const bool cut = o.max_z < std::numeric_limits<double>::infinity();
   const auto drawn = [cut, &o](const Eigen::Vector3d& p) { return p.allFinite() && (!cut || p.z() <= o.max_z); };
 
@@ -135,8 +166,7 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   info.width = std::max(cols + 2 * m, 200);  // room for the scale bar
   info.height = rows + 2 * m + kRenderLegendPx;
   info.u_min = lo.x(), info.v_min = lo.y();
-  std::tie(info.value_lo, info.value_hi) = robust_range(std::move(values));
-  values = std::vector<double>();  // freed before the depth buffer is allocated
+  std::tie(info.value_lo, info.value_hi) = range;
 
   const Rgb bg = o.dark_background ? Rgb{18, 18, 22} : Rgb{255, 255, 255};
   const Rgb ink = o.dark_background ? Rgb{235, 235, 235} : Rgb{20, 20, 20};

@@ -58,6 +58,7 @@ struct Ref {  // one voxel, both ways
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   double isum = 0.0;
   uint32_t count = 0, sweep = 0;
+  size_t order = 0;  // rank of the voxel's first point over the whole walk
 };
 using Key = std::array<long, 3>;
 
@@ -74,7 +75,10 @@ std::map<Key, Ref> reference(const std::vector<Batch>& batches, double voxel) {
       const Key k = key_of(b.xyz[i], origin, voxel);
       auto [it, fresh] = ref.try_emplace(k);
       Ref& r = it->second;
-      if (fresh) r.sweep = b.sweep;
+      if (fresh) {
+        r.sweep = b.sweep;
+        r.order = ref.size() - 1;
+      }
       const Eigen::Vector3d c = (Eigen::Vector3d(k[0], k[1], k[2]).array() + 0.5).matrix() * voxel;
       const Eigen::Vector3d off = (b.xyz[i] - origin) - c;
       for (int a = 0; a < 3; ++a) r.off[a] += static_cast<float>(off[a]);
@@ -87,11 +91,8 @@ std::map<Key, Ref> reference(const std::vector<Batch>& batches, double voxel) {
   return ref;
 }
 
-}  // namespace
-
-TEST(OutputMap, BitIdenticalToPerVoxelAccumulationInPointOrder) {
+void expect_bit_identical(const std::vector<Batch>& batches) {
   const double voxel = 0.02;
-  const std::vector<Batch> batches = walk(1, 40, 20000);
   CentroidVoxelMap map(voxel);
   for (const Batch& b : batches) map.add(b.xyz, b.intensity, b.time, b.sweep);
   const std::map<Key, Ref> ref = reference(batches, voxel);
@@ -111,5 +112,21 @@ TEST(OutputMap, BitIdenticalToPerVoxelAccumulationInPointOrder) {
     EXPECT_EQ(c.time[i], r.time * inv) << i;
     EXPECT_EQ(c.intensity[i], static_cast<float>(r.intensity * inv)) << i;
     EXPECT_EQ(c.sweep[i], r.sweep) << i;
+    ASSERT_EQ(r.order, i) << "the map's points in the order of each voxel's first point";
   }
+  // take_cloud() gives the same cloud and leaves the map empty (and usable).
+  const PointCloud t = map.take_cloud();
+  EXPECT_EQ(t.xyz, c.xyz);
+  EXPECT_EQ(t.time, c.time);
+  EXPECT_EQ(t.intensity, c.intensity);
+  EXPECT_EQ(t.sweep, c.sweep);
+  EXPECT_EQ(map.size(), 0u);
 }
+
+}  // namespace
+
+TEST(OutputMap, BitIdenticalToPerVoxelAccumulationInPointOrder) { expect_bit_identical(walk(1, 40, 20000)); }
+
+// Dense batches: most voxels get several points of the same batch, not next to each other (the map
+// groups a batch's points by voxel before merging them: the sums must keep point order).
+TEST(OutputMap, BitIdenticalWithManyPointsPerVoxelInABatch) { expect_bit_identical(walk(2, 8, 150000)); }

@@ -1,0 +1,107 @@
+#pragma once
+// Internal to the mapping part: the output map's key -> slot table. Like SlotTable (voxel_hash.hpp:
+// 8-byte entries, 32-bit fingerprint + slot, linear probing, zeroed memory is empty) but the home
+// position is the TOP bits of the hash, which are also the top bits of the stored fingerprint: a
+// grow places every entry from the entry alone, in one streaming pass, without reading the voxel's
+// record for its key (with SlotTable's low-bit positions each grow read every record of the map at
+// random: 15% of the merge time in bench_map). The top-bit order also makes a grow's writes
+// nearly sequential.
+//
+// (Tried: home positions aligned to groups of 8 entries, one cache line, with the voxels of a
+// 2 x 2 x 2 brick in one group so a voxel's neighbours are found in a line already fetched: the
+// bricks' clusters made the linear-probe runs long at load 3/4, the merge 2x slower in bench_map.)
+#include <cstdint>
+#include <utility>
+
+#include "voxel_hash.hpp"
+
+namespace wearmap::detail {
+
+class MapTable {
+ public:
+  static constexpr uint32_t kNone = 0xFFFFFFFFu;
+  explicit MapTable(unsigned max_load_percent = 75) : load_pct_(max_load_percent) {}
+
+  // The slot of key (hash h = mix64(key)); when absent, inserts it as new_slot (and sets
+  // *inserted). key_of(slot) returns the full key stored by the caller. Requires reserve().
+  template <class KeyOf>
+  uint32_t find_or_insert(uint64_t key, uint64_t h, uint32_t new_slot, const KeyOf& key_of, bool* inserted) {
+    const uint32_t fp = static_cast<uint32_t>(h >> 32);
+    for (size_t i = home(fp);; i = (i + 1) & mask_) {
+      const uint64_t e = entries_[i];
+      if (e == kEmpty) {
+        entries_[i] = (uint64_t{fp} << 32) | (uint64_t{new_slot} + 1);
+        ++size_;
+        *inserted = true;
+        return new_slot;
+      }
+      if (static_cast<uint32_t>(e >> 32) == fp && key_of(slot_of(e)) == key) {
+        *inserted = false;
+        return slot_of(e);
+      }
+    }
+  }
+
+  // Room for n keys in total without growing.
+  void reserve(size_t n) {
+    if (100 * n <= load_pct_ * cap_) return;
+    unsigned bits = cap_ == 0 ? 10 : bits_ + 1;
+    while (100 * n > load_pct_ * (size_t{1} << bits)) ++bits;
+    grow(bits);
+  }
+
+  // Software prefetch of the home position of hash h.
+  void prefetch(uint64_t h) const {
+    if (cap_) __builtin_prefetch(&entries_[home(static_cast<uint32_t>(h >> 32))]);
+  }
+  // The slot of the first entry with h's fingerprint in h's probe run, looking at most kPeek entries
+  // (a likely hit, to prefetch its record), else kNone.
+  uint32_t peek(uint64_t h) const {
+    if (cap_ == 0) return kNone;
+    constexpr int kPeek = 4;
+    const uint32_t fp = static_cast<uint32_t>(h >> 32);
+    size_t i = home(fp);
+    for (int k = 0; k < kPeek; ++k, i = (i + 1) & mask_) {
+      const uint64_t e = entries_[i];
+      if (e == kEmpty) return kNone;
+      if (static_cast<uint32_t>(e >> 32) == fp) return slot_of(e);
+    }
+    return kNone;
+  }
+
+  size_t size() const { return size_; }
+  size_t memory_bytes() const { return cap_ * sizeof(uint64_t); }
+
+ private:
+  static constexpr uint64_t kEmpty = 0;  // an entry is (fingerprint << 32) | (slot + 1)
+  static uint32_t slot_of(uint64_t e) { return static_cast<uint32_t>(e) - 1; }
+  size_t home(uint32_t fp) const { return fp >> shift_; }  // the fingerprint's top bits
+
+  void grow(unsigned bits) {
+    const size_t cap = size_t{1} << bits, mask = cap - 1;
+    const unsigned shift = 32 - bits;
+    ZeroedBuffer buf(cap * sizeof(uint64_t));
+    uint64_t* fresh = static_cast<uint64_t*>(buf.data());
+    for (size_t j = 0; j < cap_; ++j) {
+      const uint64_t e = entries_[j];
+      if (e == kEmpty) continue;
+      size_t i = static_cast<size_t>(e >> 32) >> shift;
+      while (fresh[i] != kEmpty) i = (i + 1) & mask;
+      fresh[i] = e;
+    }
+    buf_ = std::move(buf);
+    entries_ = fresh;
+    cap_ = cap;
+    mask_ = mask;
+    bits_ = bits;
+    shift_ = shift;
+  }
+
+  size_t load_pct_;
+  ZeroedBuffer buf_;
+  uint64_t* entries_ = nullptr;
+  size_t cap_ = 0, size_ = 0, mask_ = 0;
+  unsigned bits_ = 0, shift_ = 32;
+};
+
+}  // namespace wearmap::detail
