@@ -59,15 +59,13 @@ void NnGrid::clear() {
   cells_keys_.origin.reset();
   voxel_keys_.origin.reset();
   cells_index_ = SlotTable();
-  voxel_index_ = SlotTable();
-  voxel_key_of_.clear();
+  voxels_.clear();
   // Room for as many cells as before without growing (and rehashing) on the way.
   cells_index_.reserve(cells, [this](uint32_t s) { return cells_[s].key; });
 }
 
 void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
   const auto cell_key_of = [this](uint32_t s) { return cells_[s].key; };
-  const auto voxel_key_of = [this](uint32_t s) { return voxel_key_of_[s]; };
   // The points come sorted by voxel (the evaluation's downsample order): runs of them share a cell,
   // whose slot is then known without a hash lookup.
   uint64_t last_key = 0;
@@ -80,21 +78,17 @@ void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
   for (size_t b0 = 0; b0 < points.size(); b0 += kBatch) {
     const size_t nb = std::min(kBatch, points.size() - b0);
     if (dedup_) {
-      voxel_index_.reserve(voxel_index_.size() + nb, voxel_key_of);  // find_or_insert_hashed needs the room
+      voxels_.reserve(voxels_.size() + nb);  // insert_hashed needs the room
       for (size_t j = 0; j < nb; ++j) {
         vkey[j] = key_of_point(voxel_keys_, points[b0 + j]);
         vhash[j] = mix64(vkey[j]);
-        voxel_index_.prefetch(vhash[j]);
+        voxels_.prefetch(vhash[j]);
       }
     }
     for (size_t j = 0; j < nb; ++j) {
       const Eigen::Vector3d& p = points[b0 + j];
       if (dedup_) {
-        bool inserted = false;
-        voxel_index_.find_or_insert_hashed(vkey[j], vhash[j], static_cast<uint32_t>(voxel_key_of_.size()), voxel_key_of,
-                                           &inserted);
-        if (!inserted) continue;
-        voxel_key_of_.push_back(vkey[j]);
+        if (!voxels_.insert_hashed(vkey[j], vhash[j])) continue;  // the voxel has its first point
       }
       const uint64_t ck = key_of_point(cells_keys_, p);
       uint32_t slot = last_slot;
@@ -237,7 +231,7 @@ double NnGrid::nearest_far(const float q[3], const Eigen::Vector3d& f, int64_t c
 }
 
 size_t NnGrid::memory_bytes() const {
-  size_t b = cells_index_.memory_bytes() + voxel_index_.memory_bytes() + voxel_key_of_.capacity() * 8 +
+  size_t b = cells_index_.memory_bytes() + voxels_.memory_bytes() +
              cells_.capacity() * sizeof(Cell);
   for (const Cell& c : cells_) b += c.blocks.capacity() * sizeof(float);
   return b;

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "key_set.hpp"
 #include "voxel_hash.hpp"
 
 namespace wearmap::detail {
@@ -61,8 +62,7 @@ class NnGrid {
   size_t used_ = 0;
   bool dedup_;
   KeyPacker voxel_keys_;
-  SlotTable voxel_index_;
-  std::vector<uint64_t> voxel_key_of_;
+  KeySet voxels_;  // the occupied dedup voxels
   size_t points_ = 0;
 };
 
