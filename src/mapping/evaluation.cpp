@@ -1,6 +1,9 @@
 // Whole-run accuracy: ATE / RPE against groundtruth.tum, the paper's Table 5 check against
 // reference.yaml on the output map.
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "wearmap/mapping/pipeline.hpp"
 #include "wearmap/preprocess/filters.hpp"
@@ -24,10 +27,31 @@ PointCloud reference_candidates(const PointCloud& map, const std::vector<Referen
       const Eigen::Vector3d pad = Eigen::Vector3d::Constant(1e-6);
       boxes.emplace_back(bb.min() - pad, bb.max() + pad);
     }
+  // A coarse x-y grid over the boxes' union lists the boxes touching each cell: a point tests only
+  // its cell's boxes (most cells have none: the boxes are thin slabs at a few walls), with the same
+  // exact containment test, so the same points in the same order.
   PointCloud out;
-  for (const auto& p : map.xyz)
-    if (std::any_of(boxes.begin(), boxes.end(), [&p](const Eigen::AlignedBox3d& b) { return b.contains(p); }))
-      out.xyz.push_back(p);
+  if (boxes.empty()) return out;
+  Eigen::AlignedBox3d all;
+  for (const auto& b : boxes) all.extend(b);
+  constexpr double kCell_m = 0.5;
+  const Eigen::Vector2d lo = all.min().head<2>();
+  const int nx = static_cast<int>(std::min(256.0, std::floor((all.max().x() - lo.x()) / kCell_m) + 1));
+  const int ny = static_cast<int>(std::min(256.0, std::floor((all.max().y() - lo.y()) / kCell_m) + 1));
+  const double inv_x = nx / std::max(all.max().x() - lo.x(), 1e-9), inv_y = ny / std::max(all.max().y() - lo.y(), 1e-9);
+  const auto cell = [&](double v, double v0, double inv, int n) {
+    return std::clamp(static_cast<int>(std::floor((v - v0) * inv)), 0, n - 1);
+  };
+  std::vector<std::vector<uint32_t>> in_cell(size_t(nx) * size_t(ny));
+  for (size_t k = 0; k < boxes.size(); ++k)
+    for (int y = cell(boxes[k].min().y(), lo.y(), inv_y, ny); y <= cell(boxes[k].max().y(), lo.y(), inv_y, ny); ++y)
+      for (int x = cell(boxes[k].min().x(), lo.x(), inv_x, nx); x <= cell(boxes[k].max().x(), lo.x(), inv_x, nx); ++x)
+        in_cell[size_t(y) * size_t(nx) + size_t(x)].push_back(static_cast<uint32_t>(k));
+  for (const auto& p : map.xyz) {
+    if (!all.contains(p)) continue;
+    const auto& ks = in_cell[size_t(cell(p.y(), lo.y(), inv_y, ny)) * size_t(nx) + size_t(cell(p.x(), lo.x(), inv_x, nx))];
+    if (std::any_of(ks.begin(), ks.end(), [&](uint32_t k) { return boxes[k].contains(p); })) out.xyz.push_back(p);
+  }
   transform_in_place(out, T_dst_map);
   return out;
 }

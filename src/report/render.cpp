@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -51,38 +52,39 @@ void for_each_colour_value(const PointCloud& c, ColorBy by, double max_z, F&& f)
   }
 }
 
+// An order-preserving image of a finite double in the integers (IEEE bits, sign folded): its top
+// bits are a histogram bin monotone in the value (+0 and -0 share a bin).
+uint64_t sortable_bits(double x) {
+  x += 0.0;  // -0 -> +0
+  uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b >> 63 ? ~b : b | (uint64_t{1} << 63);
+}
+
 // 1st and 99th percentile of the finite values of the points drawn: a few stray points must not
 // flatten the colours. Exactly the values nth_element gives on a copy of all of them, without the
-// copy (a double per point of a map of millions, and its page faults): a histogram of the values
-// (the bin is monotone in the value, so the sorted order is bin by bin) tells the two bins holding
-// the two ranks; only those bins' values are copied and selected in.
+// copy (a double per point of a map of millions, and its page faults): a histogram over the top 16
+// bits of sortable_bits (sign, exponent, 4 mantissa bits: 16 bins an octave) tells the bins of the
+// two ranks, and only those bins' values are copied and selected in (the sorted order is bin by bin).
 std::pair<double, double> robust_range(const PointCloud& c, ColorBy by, double max_z) {
   if (by == ColorBy::Sweep && !c.has_sweep()) throw usage_error("render", "colour by sweep, but the cloud has no sweep attribute");
   if (by == ColorBy::Intensity && !c.has_intensity())
     throw usage_error("render", "colour by intensity, but the cloud has no intensity");
+  constexpr int kShift = 48;
+  std::vector<uint32_t> hist(size_t{1} << (64 - kShift), 0);
   size_t count = 0;
-  double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
   for_each_colour_value(c, by, max_z, [&](double x) {
+    ++hist[sortable_bits(x) >> kShift];
     ++count;
-    vmin = std::min(vmin, x);
-    vmax = std::max(vmax, x);
   });
   if (count == 0) return {0.0, 1.0};
   const size_t n = count - 1;
   const size_t ilo = static_cast<size_t>(std::floor(0.01 * double(n))), ihi = static_cast<size_t>(std::ceil(0.99 * double(n)));
-  constexpr size_t kBins = size_t{1} << 16;
-  double scale = double(kBins) / (vmax - vmin);
-  if (!std::isfinite(scale) || !std::isfinite(vmax - vmin)) scale = 0.0;  // all values equal (or an extreme range): one bin
-  const auto bin = [vmin, scale](double x) {
-    return scale == 0.0 ? size_t{0} : std::min(kBins - 1, static_cast<size_t>((x - vmin) * scale));
-  };
-  std::vector<size_t> hist(kBins, 0);
-  for_each_colour_value(c, by, max_z, [&](double x) { ++hist[bin(x)]; });
   // The bin of rank r and the rank of r within it.
   const auto locate = [&hist](size_t r) {
     size_t b = 0;
     while (r >= hist[b]) r -= hist[b++];
-    return std::pair<size_t, size_t>(b, r);
+    return std::pair<uint64_t, size_t>(b, r);
   };
   const auto [blo, rlo] = locate(ilo);
   const auto [bhi, rhi] = locate(ihi);
@@ -90,7 +92,7 @@ std::pair<double, double> robust_range(const PointCloud& c, ColorBy by, double m
   vlo.reserve(hist[blo]);
   vhi.reserve(hist[bhi]);
   for_each_colour_value(c, by, max_z, [&](double x) {
-    const size_t k = bin(x);
+    const uint64_t k = sortable_bits(x) >> kShift;
     if (k == blo) vlo.push_back(x);
     if (k == bhi) vhi.push_back(x);
   });
