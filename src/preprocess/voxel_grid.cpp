@@ -24,8 +24,11 @@ struct XyzScratch {
     uint32_t n;
     uint32_t pos;  // its hash table entry (cleared after the call)
   };
-  std::vector<uint64_t> table;  // key + 1 (0: empty) ...
-  std::vector<uint32_t> slot;   // ... and the voxel's accumulator
+  struct Slot {
+    uint64_t key1;  // key + 1 (0: empty) ...
+    uint64_t acc;   // ... and the voxel's accumulator: one cache line for both
+  };
+  std::vector<Slot> table;
   std::vector<Acc> acc;
   std::vector<Entry> voxels, tmp;
   Scratch fallback;
@@ -63,45 +66,44 @@ void voxel_downsample_xyz(const std::vector<Eigen::Vector3d>& xyz, double voxel_
   const int bz = bit_width(hi[2] - lo[2]), by = bit_width(hi[1] - lo[1]), bx = bit_width(hi[0] - lo[0]);
   size_t cap = 1024;
   while (cap < 2 * n_finite) cap *= 2;
-  if (s.table.size() < cap) s.table.assign(cap, 0), s.slot.resize(cap);
+  if (s.table.size() < cap) s.table.assign(cap, XyzScratch::Slot{0, 0});
   else cap = s.table.size();  // a larger table from an earlier call: empty again, as left
   const size_t mask = cap - 1;
   const int shift = 64 - __builtin_ctzll(cap);
   std::vector<XyzScratch::Acc>& acc = s.acc;
   acc.clear();
-  uint64_t* table = s.table.data();
-  uint32_t* slot = s.slot.data();
-  // Consecutive points of a scan line often share a voxel (at 5 cm, two or three of them): that
-  // voxel's accumulator is taken without the hash probe.
-  uint64_t last_key = ~uint64_t{0};  // no key has all 64 bits set (at most 63 are used)
-  XyzScratch::Acc* last = nullptr;
+  XyzScratch::Slot* table = s.table.data();
+  // A small direct-mapped cache (L1-resident) of recently used voxels in front of the table: the
+  // points come in firing order (the 16 lasers interleaved), so the same laser's next points, a
+  // few entries later, often fall in a voxel just used: ~half the points of a sweep at 5 cm hit it
+  // and skip the probe into the table (hundreds of KB, out of L1/L2).
+  constexpr int kRecentBits = 7;
+  XyzScratch::Slot recent[size_t{1} << kRecentBits] = {};
   for (size_t i = 0; i < xyz.size(); ++i) {
     const Eigen::Vector3d& p = xyz[i];
     if (!p.allFinite()) continue;
     const Voxel v = voxel_of(p, inv);
     const uint64_t key = (uint64_t(v[0] - lo[0]) << (by + bz)) | (uint64_t(v[1] - lo[1]) << bz) | uint64_t(v[2] - lo[2]);
-    if (key == last_key) {
-      last->sum += p;
-      ++last->n;
-      continue;
+    const uint64_t mixed = (key + 1) * 0x9E3779B97F4A7C15ULL;  // Fibonacci hashing
+    XyzScratch::Slot& r = recent[mixed >> (64 - kRecentBits)];
+    if (r.key1 != key + 1) {
+      size_t h = static_cast<size_t>(mixed >> shift);
+      while (table[h].key1 != 0 && table[h].key1 != key + 1) h = (h + 1) & mask;
+      if (table[h].key1 == 0) {
+        table[h] = {key + 1, acc.size()};
+        acc.push_back({Eigen::Vector3d::Zero(), 0, static_cast<uint32_t>(h)});
+      }
+      r = table[h];
     }
-    size_t h = static_cast<size_t>(((key + 1) * 0x9E3779B97F4A7C15ULL) >> shift);  // Fibonacci hashing
-    while (table[h] != 0 && table[h] != key + 1) h = (h + 1) & mask;
-    if (table[h] == 0) {
-      table[h] = key + 1;
-      slot[h] = static_cast<uint32_t>(acc.size());
-      acc.push_back({Eigen::Vector3d::Zero(), 0, static_cast<uint32_t>(h)});
-    }
-    XyzScratch::Acc& a = acc[slot[h]];
+    XyzScratch::Acc& a = acc[r.acc];
     a.sum += p;
     ++a.n;
-    last_key = key, last = &a;
   }
   const size_t m = s.acc.size();
   s.voxels.resize(m);
   for (size_t r = 0; r < m; ++r) {
-    s.voxels[r] = {s.table[s.acc[r].pos] - 1, r};
-    s.table[s.acc[r].pos] = 0;  // the table is empty again for the next call
+    s.voxels[r] = {s.table[s.acc[r].pos].key1 - 1, r};
+    s.table[s.acc[r].pos].key1 = 0;  // the table is empty again for the next call
   }
   radix_sort(s.voxels, s.tmp, bx + by + bz);  // keys are unique: the order of the sorted runs
   out.resize(m);
