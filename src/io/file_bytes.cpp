@@ -26,13 +26,15 @@ ThreadBuffer& thread_buffer() {
   return t;
 }
 
-// Reads the whole of fd (size bytes per fstat, or until EOF for a pipe / special file) into out.
+// Reads the whole of fd into out: size bytes (fstat's, as a memory map would see) for a regular
+// file, else (size 0: empty, a pipe or a special file) until EOF.
 void read_all(int fd, const std::string& path, size_t size, std::vector<char>& out, size_t& got) {
   got = 0;
-  if (out.size() < size + 1) out.resize(size + 1);  // + 1: growth is noticed at EOF
+  if (out.size() < size + 1) out.resize(size + 1);
   for (;;) {
+    if (size > 0 && got == size) return;  // no extra read() for the EOF
     if (got == out.size()) out.resize(out.size() * 2);
-    const ssize_t r = ::pread(fd, out.data() + got, out.size() - got, static_cast<off_t>(got));
+    const ssize_t r = ::read(fd, out.data() + got, out.size() - got);  // read(): pipes too
     if (r < 0) {
       if (errno == EINTR) continue;
       throw Error(path, std::string("read failed: ") + std::strerror(errno));

@@ -1,5 +1,5 @@
 #pragma once
-// Internal: the bytes of a whole file for one parse, read with pread() into a per-thread buffer
+// Internal: the bytes of a whole file for one parse, read with read() into a per-thread buffer
 // that is reused file after file (the reading stage reads two sweep files every 0.1 s). Replaces a
 // memory map per file: its first touch faulted every page and its munmap flushed the TLBs of the
 // other cores (an IPI per file, expensive in this VM); a copy out of the page cache into memory
