@@ -1,6 +1,7 @@
 #include "file_bytes.hpp"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,8 +13,8 @@
 namespace wearmap::io {
 namespace {
 
-// Larger files get a buffer of their own, freed after the parse (a one-off big cloud does not pin
-// its memory for the thread's life).
+// Larger regular files are memory-mapped (a merged map of hundreds of MB: no copy, no second
+// resident copy of its bytes), or read into a buffer of their own when they cannot be mapped.
 constexpr size_t kReuseMaxBytes = size_t{64} << 20;
 
 struct ThreadBuffer {
@@ -59,6 +60,16 @@ FileBytes::FileBytes(const std::string& path) {
   if (::fstat(fd, &st) != 0) throw Error(path, std::string("cannot stat: ") + std::strerror(errno));
   if (S_ISDIR(st.st_mode)) throw Error(path, "is a directory, not a file");
   const size_t size = S_ISREG(st.st_mode) && st.st_size > 0 ? static_cast<size_t>(st.st_size) : 0;
+  if (size >= kReuseMaxBytes) {
+    void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+    if (p != MAP_FAILED) {
+      ::madvise(p, size, MADV_SEQUENTIAL);
+      map_ = p;
+      map_bytes_ = size;
+      view_ = std::string_view(static_cast<const char*>(p), size);
+      return;
+    }
+  }
   ThreadBuffer& t = thread_buffer();
   std::vector<char>* buf = nullptr;
   if (!t.busy && size < kReuseMaxBytes) {
@@ -81,6 +92,7 @@ FileBytes::FileBytes(const std::string& path) {
 
 FileBytes::~FileBytes() {
   if (busy_) *busy_ = false;
+  if (map_) ::munmap(map_, map_bytes_);
 }
 
 }  // namespace wearmap::io
