@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "voxel_hash.hpp"
 #include "wearmap/mapping/pipeline.hpp"
 #include "wearmap/preprocess/filters.hpp"
 
@@ -47,11 +48,18 @@ PointCloud reference_candidates(const PointCloud& map, const std::vector<Referen
     for (int y = cell(boxes[k].min().y(), lo.y(), inv_y, ny); y <= cell(boxes[k].max().y(), lo.y(), inv_y, ny); ++y)
       for (int x = cell(boxes[k].min().x(), lo.x(), inv_x, nx); x <= cell(boxes[k].max().x(), lo.x(), inv_x, nx); ++x)
         in_cell[size_t(y) * size_t(nx) + size_t(x)].push_back(static_cast<uint32_t>(k));
-  for (const auto& p : map.xyz) {
-    if (!all.contains(p)) continue;
+  const auto selected = [&](const Eigen::Vector3d& p) {
+    if (!all.contains(p)) return false;
     const auto& ks = in_cell[size_t(cell(p.y(), lo.y(), inv_y, ny)) * size_t(nx) + size_t(cell(p.x(), lo.x(), inv_x, nx))];
-    if (std::any_of(ks.begin(), ks.end(), [&](uint32_t k) { return boxes[k].contains(p); })) out.xyz.push_back(p);
-  }
+    return std::any_of(ks.begin(), ks.end(), [&](uint32_t k) { return boxes[k].contains(p); });
+  };
+  // Counted first: the walls' slabs hold a good part of the map (a growing vector copied and
+  // faulted in its pages several times over).
+  const size_t n = static_cast<size_t>(std::count_if(map.xyz.begin(), map.xyz.end(), selected));
+  out.xyz.reserve(n);
+  detail::advise_huge_pages(out.xyz.data(), n * sizeof(Eigen::Vector3d));
+  for (const auto& p : map.xyz)
+    if (selected(p)) out.xyz.push_back(p);
   transform_in_place(out, T_dst_map);
   return out;
 }
