@@ -18,12 +18,13 @@ reg_voxel_m: 0.2             # downsampling of the registered sweep
 # NDT
 ndt_resolution_m: 1.0
 ndt_min_points_per_voxel: 5
-ndt_neighbors: 7
+ndt_neighbors: 27            # 1, 7 or 27 voxels per point
 max_iterations: 30
 recovery_resolution_m: 2.0   # coarser map for the retry of a suspicious sweep
 local_map_radius_m: 0.0      # > 0: bounded NDT map around the wearer (very long walks)
 ndt_fine_resolution_m: 0.5   # second, finer NDT stage after the 1 m one (0 = off)
 ndt_fine_neighbors: 1        # 1, 7 or 27 voxels per point in the fine stage
+ndt_first_stage_stride: 2    # with the fine stage: the 1 m stage aligns every k-th point (1 = all)
 # ICP baselines
 icp_max_correspondence_m: 0.5
 icp_map_voxel_m: 0.2

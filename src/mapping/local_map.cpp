@@ -82,7 +82,14 @@ RegistrationResult LocalMap::align(const std::vector<Eigen::Vector3d>& pts, cons
       // It only refines: its pose is taken when it stays within 10 cm / 1 deg of the first stage's,
       // and the result keeps the first stage's score, fitness and Hessian, so the health checks
       // (score relative to recent sweeps, fitness, conditioning) judge one scale throughout.
-      RegistrationResult r = align_ndt(*m.ndt, pts, T_guess, s);
+      // The first stage only finds the fine stage's basin: every k-th point is enough.
+      const size_t stride = size_t(m.config.ndt_first_stage_stride);
+      std::vector<Eigen::Vector3d> thinned;
+      if (stride > 1) {
+        thinned.reserve(pts.size() / stride + 1);
+        for (size_t i = 0; i < pts.size(); i += stride) thinned.push_back(pts[i]);
+      }
+      RegistrationResult r = align_ndt(*m.ndt, stride > 1 ? thinned : pts, T_guess, s);
       RegistrationSettings fine = s;  // the resolution is the fine map's own
       fine.neighbors = m.config.ndt_fine_neighbors;
       const RegistrationResult f = align_ndt(*m.ndt_fine, pts, r.T_target_source, fine);

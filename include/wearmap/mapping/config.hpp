@@ -29,7 +29,10 @@ struct RunConfig {
   // NDT.
   double ndt_resolution_m = 1.0;
   int ndt_min_points_per_voxel = 5;
-  int ndt_neighbors = 7;               // 1, 7 or 27 voxels per point
+  // 1, 7 or 27 voxels per point. 27: with 7, single sweeps slid 5-20 cm along the corridor near its
+  // end on every revisit after the second round (650 s walk: ATE 1.59 -> 0.60 cm, reference RMSE
+  // 0.75 -> 0.27 cm; BENCHMARK.md "Long walks, session 5").
+  int ndt_neighbors = 27;
   int max_iterations = 30;
   double recovery_resolution_m = 2.0;  // coarser NDT map used to retry a suspicious sweep
   double local_map_radius_m = 0.0;     // > 0: NDT voxels farther than this from the wearer are dropped
@@ -37,6 +40,9 @@ struct RunConfig {
   // 0 = off). 0.5 m: ATE 1.8 -> 0.55 cm on the 85 s walk; 0.4 m diverged (basin too narrow).
   double ndt_fine_resolution_m = 0.5;
   int ndt_fine_neighbors = 1;          // 1, 7 or 27 voxels per point in the fine stage
+  // With the fine stage, the first stage only has to find its basin: it aligns every k-th point
+  // (1 = all). 2 with 27 neighbours costs about what all points with 7 did, at the accuracy above.
+  int ndt_first_stage_stride = 2;
   // ICP baselines (scan-to-map target = map points near the wearer).
   double icp_max_correspondence_m = 0.5;
   double icp_map_voxel_m = 0.2;
