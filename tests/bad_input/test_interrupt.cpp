@@ -69,13 +69,14 @@ TEST(Interrupt, SigintStopsTheRunCleanlyWithAConsistentPartialTrajectory) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path data = dir / "walk", out = dir / "out";
-  const CliResult sim = run_cli(dir, {"simulate", "--out", data.string(), "--duration", "20", "--seed", "4",
+  const CliResult sim = run_cli(dir, {"simulate", "--out", data.string(), "--duration", "40", "--seed", "4",
                                       "--no-vertical"});
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
-  // 200 sweeps take ~15-20 CPU seconds; 2 CPU seconds is a few tens of sweeps in.
+  // 400 sweeps take ~4 CPU seconds (session 5; ~40 in session 2): 1 CPU second is far from both ends
+  // (at 2 s of a 20 s walk the run finished first once under load).
   bool signalled = false;
   const int status = run_and_interrupt({"run", data.string(), "--out", out.string()}, dir / "run.out",
-                                       dir / "run.err", 2.0, &signalled);
+                                       dir / "run.err", 1.0, &signalled);
   ASSERT_TRUE(signalled) << "the run ended before it could be interrupted";
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
   const std::string err = slurp(dir / "run.err");
@@ -89,7 +90,7 @@ TEST(Interrupt, SigintStopsTheRunCleanlyWithAConsistentPartialTrajectory) {
   EXPECT_TRUE(s["interrupted"].get<bool>());
   const size_t read = s["sweeps"]["read"].get<size_t>(), registered = s["sweeps"]["registered"].get<size_t>();
   EXPECT_GT(read, 2u);
-  EXPECT_LT(read, 200u);
+  EXPECT_LT(read, 400u);
   EXPECT_NE(lines[0].find("after " + std::to_string(read) + " sweeps"), std::string::npos) << lines[0];
   // trajectory.tum holds exactly the processed sweeps, frames.csv one row per sweep read.
   const Trajectory traj = read_tum(out / "trajectory.tum");
