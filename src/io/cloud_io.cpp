@@ -2,11 +2,6 @@
 // (format_columns.hpp): mapping file fields onto PointCloud attributes and back.
 #include "wearmap/io/cloud_io.hpp"
 
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
@@ -282,33 +277,6 @@ void split_ws(std::string_view line, std::vector<std::string_view>& out) {
     if (j > i) out.push_back(line.substr(i, j - i));
     i = j;
   }
-}
-
-MappedFile::MappedFile(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw Error(path, "is a directory, not a file");
-  const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) throw Error(path, std::string("cannot open: ") + std::strerror(errno));
-  struct stat st {};
-  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
-    void* p = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
-    if (p != MAP_FAILED) {
-      map_ = p;
-      size_ = static_cast<size_t>(st.st_size);
-      ::madvise(p, size_, MADV_SEQUENTIAL);
-    }
-  }
-  ::close(fd);
-  if (map_) {
-    view_ = std::string_view(static_cast<const char*>(map_), size_);
-  } else {
-    fallback_ = load_bytes(path);
-    view_ = fallback_;
-  }
-}
-
-MappedFile::~MappedFile() {
-  if (map_) ::munmap(map_, size_);
 }
 
 void commit_bytes(const std::string& path, const std::string& bytes) { write_file_atomic(path, bytes); }

@@ -72,22 +72,6 @@ bool store_text_value(std::string_view tok, NumType t, uint8_t* dst);
 // Whole file into memory (fread, no stream copies); throws Error naming the file.
 std::string load_bytes(const std::string& path);
 
-// A read-only memory map of a whole file (no copy; pages come from the page cache). Falls back to
-// load_bytes() when the file cannot be mapped. Throws Error naming the file.
-class MappedFile {
- public:
-  explicit MappedFile(const std::string& path);
-  ~MappedFile();
-  MappedFile(const MappedFile&) = delete;
-  MappedFile& operator=(const MappedFile&) = delete;
-  std::string_view bytes() const { return view_; }
-
- private:
-  void* map_ = nullptr;
-  size_t size_ = 0;
-  std::string fallback_;
-  std::string_view view_;
-};
 // Parses a whole token as a double (accepts nan / inf); false on junk.
 bool parse_double(std::string_view s, double& out);
 // Splits on spaces / tabs / '\r' (empty tokens dropped).
