@@ -255,15 +255,12 @@ struct Kernel {
       acc.num_valid += size_t((valid[0] + valid[1]) + (valid[2] + valid[3]));
       return;
     }
-    // The pairs of a point are consecutive; branch-free (whether e is 0 is data-dependent noise to
-    // the branch predictor: the branchy loop was ~12% of a 7-neighbour alignment's time).
-    int last_point = -1;
-    size_t count = 0;
+    int last_point = -1;  // the pairs of a point are consecutive; branch-free: whether e is 0 is noise
+    size_t count = 0;     // to the branch predictor (the branchy loop was ~12% of a DIRECT7 align)
     for (int j = 0; j < b.n; ++j) {
       const bool live = b.e[j] != 0.0;
-      const int p = b.point[j];
-      count += size_t(live & (p != last_point));
-      last_point = live ? p : last_point;
+      count += size_t(live & (b.point[j] != last_point));
+      last_point = live ? b.point[j] : last_point;
     }
     acc.num_valid += count;
   }
