@@ -1,10 +1,19 @@
 // Absolute accuracy against reference distances (the paper's Table 5).
 #include "wearmap/eval/reference_check.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace wearmap {
 namespace {
+
+// How far the plane's centroid lies inside the box along the box axis closest to the plane's normal
+// (a reference box is a slab around its surface: that axis is its thin one).
+double margin_along_normal(const PlaneFit& f, const Box& box) {
+  int a = 0;
+  f.normal.cwiseAbs().maxCoeff(&a);
+  return std::min(f.centroid(a) - box.min(a), box.max(a) - f.centroid(a));
+}
 
 std::vector<Eigen::Vector3d> points_in(const PointCloud& cloud, const Box& box) {
   std::vector<Eigen::Vector3d> out;
@@ -29,6 +38,11 @@ ReferenceCheck check_reference_distance(const PointCloud& map_world, const Refer
                    std::to_string(fits[k]->points) + " points (< " + std::to_string(kMinReferencePoints) + ")";
     } else if (!fits[k]->ok) {
       c.warning += std::string(c.warning.empty() ? "" : "; ") + side[k] + " box holds no clear plane";
+    } else if (margin_along_normal(*fits[k], ref.between[k]) < kMinEdgeMarginSigmas * fits[k]->rms_m) {
+      // The box cuts the surface: e.g. only the noise tail of a wall's other face reaches into it
+      // (a short walk that never saw the room: 106 points 1.4 cm inside a 30 cm slab, 14 cm off).
+      c.warning += std::string(c.warning.empty() ? "" : "; ") + side[k] +
+                   " plane lies at the box's edge (the surface is not inside the box)";
     }
   }
   if (!c.warning.empty()) return c;

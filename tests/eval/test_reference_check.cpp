@@ -132,3 +132,25 @@ TEST(ReferenceCheck, SummaryOverOkChecks) {
   EXPECT_NEAR(s.rmse_m, std::sqrt(0.5 * (e1 * e1 + e2 * e2)), 1e-15);
   EXPECT_DOUBLE_EQ(s.max_abs_m, std::max(std::abs(e1), std::abs(e2)));
 }
+
+TEST(ReferenceCheck, PlaneCutByItsBoxIsFlagged) {
+  // The second wall's surface lies 4 cm outside its slab [6.0, 6.3]: with 1.5 cm noise only its tail
+  // reaches in (the demo's 20 s walk saw R2's wall from the corridor side only: 106 tail points fitted
+  // 1.4 cm inside the slab, 14 cm from the reference). Without the edge test this passes as 'ok'.
+  std::mt19937 rng(50);
+  PointCloud c;
+  add_wall(c, 0.0, 1000, 0.01, 0, rng);
+  add_wall(c, 5.96, 20000, 0.015, 0, rng);
+  ReferenceCheck r = check_reference_distance(c, room(6.156));
+  EXPECT_GE(r.b.points, kMinReferencePoints) << "the tail alone is enough points for a plane";
+  EXPECT_FALSE(r.ok) << "measured " << r.measured_m;
+  EXPECT_NE(r.warning.find("second plane lies at the box's edge"), std::string::npos) << r.warning;
+
+  // A wall 8 cm off the slab's centre (a drifted map) is still measured: 7 cm from the edge.
+  PointCloud d;
+  add_wall(d, 0.0, 1000, 0.01, 0, rng);
+  add_wall(d, 6.15 + 0.08, 1000, 0.01, 0, rng);
+  r = check_reference_distance(d, room(6.156));
+  ASSERT_TRUE(r.ok) << r.warning;
+  EXPECT_NEAR(r.measured_m, 6.23, 0.002);
+}

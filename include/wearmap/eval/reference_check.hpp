@@ -26,11 +26,14 @@ struct ReferenceCheck {
   double error_m = 0.0;     // measured - reference
   PlaneFit a, b;
   double angle_deg = 0.0;   // between the two plane normals
-  bool ok = false;          // both planes fitted (>= kMinReferencePoints each) and parallel
+  bool ok = false;          // both planes fitted (>= kMinReferencePoints each), inside their boxes, parallel
   std::string warning;      // why ok is false (empty when ok)
 };
 constexpr size_t kMinReferencePoints = 10;
 constexpr double kMaxPlaneAngleDeg = 5.0;
+// A plane whose centroid lies closer to its box's faces (along the box axis nearest its normal) than
+// this many of its point-to-plane RMS is cut by the box, and its offset is not the surface's: not ok.
+constexpr double kMinEdgeMarginSigmas = 2.0;
 // One reference distance (check_reference runs this for each).
 ReferenceCheck check_reference_distance(const PointCloud& map_world, const ReferenceDistance& ref);
 
