@@ -116,8 +116,8 @@ inline uint64_t mix64(uint64_t k) {  // splitmix64 finalizer: voxel keys are hig
 class SlotTable {
  public:
   static constexpr uint32_t kNone = 0xFFFFFFFFu;
-  // max_load_percent: the output map uses 75 (its table is the largest single block of a long walk,
-  // and its doubling, old + new table at once, was the 650 s walk's peak); the default is 50.
+  // max_load_percent: 50 by default (NnGrid); bench_map's same-run copy of the session-4 output map
+  // uses 75 (the output map itself now has MapTable, map_table.hpp).
   explicit SlotTable(unsigned max_load_percent = 50) : load_pct_(max_load_percent) {}
 
   // The slot of key, or kNone. key_of(slot) returns the full key stored by the caller.

@@ -181,7 +181,8 @@ PointCloud CentroidVoxelMap::take_cloud() {
   detail::advise_huge_pages(out.sweep.data(), out.sweep.capacity() * sizeof(uint32_t));
   detail::advise_huge_pages(out.intensity.data(), out.intensity.capacity() * sizeof(float));
   m.index = detail::MapTable();
-  m.keys = m.hashes = {};
+  m.keys = {};  // (not `keys = hashes = {}`: a copy-assignment from an empty vector keeps the capacity)
+  m.hashes = {};
   for (size_t c = 0; c < m.chunks.size(); ++c) {
     const Acc* accs = static_cast<const Acc*>(m.chunks[c].data());
     const size_t n = std::min<size_t>(kChunk, m.count - c * kChunk);

@@ -72,8 +72,9 @@ TEST(Interrupt, SigintStopsTheRunCleanlyWithAConsistentPartialTrajectory) {
   const CliResult sim = run_cli(dir, {"simulate", "--out", data.string(), "--duration", "40", "--seed", "4",
                                       "--no-vertical"});
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
-  // 400 sweeps take ~4 CPU seconds (session 5; ~40 in session 2): 1 CPU second is far from both ends
-  // (at 2 s of a 20 s walk the run finished first once under load).
+  // 400 sweeps take ~4.7 CPU seconds (user + sys, measured in session 5; 200 sweeps took 15-20 in
+  // session 2): 1 CPU second is far from both ends (at 2 s of a 20 s walk the run finished first
+  // once under load).
   bool signalled = false;
   const int status = run_and_interrupt({"run", data.string(), "--out", out.string()}, dir / "run.out",
                                        dir / "run.err", 1.0, &signalled);

@@ -30,8 +30,8 @@ struct RunConfig {
   double ndt_resolution_m = 1.0;
   int ndt_min_points_per_voxel = 5;
   // 1, 7 or 27 voxels per point. 27: with 7, single sweeps slid 5-20 cm along the corridor near its
-  // end on every revisit after the second round (650 s walk: ATE 1.59 -> 0.60 cm, reference RMSE
-  // 0.75 -> 0.27 cm; BENCHMARK.md "Long walks, session 5").
+  // end on every revisit after the second round (650 s walk, with the stride below: ATE 1.59 ->
+  // 0.59 cm, reference RMSE 0.75 -> 0.27 cm; BENCHMARK.md "Long walks, session 5").
   int ndt_neighbors = 27;
   int max_iterations = 30;
   double recovery_resolution_m = 2.0;  // coarser NDT map used to retry a suspicious sweep
@@ -41,7 +41,8 @@ struct RunConfig {
   double ndt_fine_resolution_m = 0.5;
   int ndt_fine_neighbors = 1;          // 1, 7 or 27 voxels per point in the fine stage
   // With the fine stage, the first stage only has to find its basin: it aligns every k-th point
-  // (1 = all). 2 with 27 neighbours costs about what all points with 7 did, at the accuracy above.
+  // (1 = all). 2 with 27 neighbours: registration thread 3.3-3.6 ms per sweep vs 3.2 with 7 on all
+  // points (65 s walk, idle); 27 on all points cost +21-28% CPU end to end.
   int ndt_first_stage_stride = 2;
   // ICP baselines (scan-to-map target = map points near the wearer).
   double icp_max_correspondence_m = 0.5;
