@@ -6,6 +6,24 @@
 
 namespace wearmap {
 
+Eigen::Isometry3d imu_aided_pose(const Trajectory& trajectory, const ImuTrack& imu, double t) {
+  Eigen::Isometry3d T = trajectory.at(t, true);
+  const auto& poses = trajectory.poses();
+  if (poses.size() < 2 || !imu.covers(t)) return T;
+  const auto it =
+      std::upper_bound(poses.begin(), poses.end(), t, [](double v, const StampedPose& p) { return v < p.t; });
+  const size_t i1 = std::clamp<size_t>(static_cast<size_t>(it - poses.begin()), 1, poses.size() - 1);
+  const StampedPose &a = poses[i1 - 1], &b = poses[i1];
+  if (!imu.covers(a.t) || !imu.covers(b.t)) return T;
+  const Eigen::Quaterniond qa(a.T.linear()), qb(b.T.linear());
+  const Eigen::Quaterniond imu_a_inv = imu.q_ground_body(a.t).conjugate();
+  const Eigen::Quaterniond d_at = imu_a_inv * imu.q_ground_body(t), d_ab = imu_a_inv * imu.q_ground_body(b.t);
+  const Eigen::Quaterniond mismatch = (qa * d_ab).conjugate() * qb;
+  const double s = std::clamp((t - a.t) / (b.t - a.t), 0.0, 1.0);
+  T.linear() = (qa * d_at * Eigen::Quaterniond::Identity().slerp(s, mismatch)).normalized().toRotationMatrix();
+  return T;
+}
+
 void MapBuilder::add_registered(const PointCloud& body, const Eigen::Isometry3d& T, double t_sweep,
                                 uint32_t sweep_index) {
   buf_.resize(body.size());
@@ -44,9 +62,11 @@ void MapBuilder::flush(const Trajectory& traj, const std::vector<uint32_t>& pose
     if (per_point_time_ && c.has_time()) {
       // deskew_in_place with the world pose as the "motion": maps each point by T_world_body(t_i).
       const double t0 = p.t;
-      deskew_in_place(c, [&traj, t0](double tau) { return traj.at(t0 + tau, true); });
+      if (imu_) deskew_in_place(c, [&traj, t0, this](double tau) { return imu_aided_pose(traj, *imu_, t0 + tau); });
+      else deskew_in_place(c, [&traj, t0](double tau) { return traj.at(t0 + tau, true); });
     } else {
-      const Eigen::Isometry3d T = traj.at(p.t + 0.5 * p.duration, true);
+      const double tm = p.t + 0.5 * p.duration;
+      const Eigen::Isometry3d T = imu_ ? imu_aided_pose(traj, *imu_, tm) : traj.at(tm, true);
       for (auto& q : c.xyz) q = T * q;
     }
     times_.resize(c.size());

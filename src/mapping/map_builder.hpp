@@ -2,19 +2,31 @@
 // The output map (internal to the pipeline): registered sweeps of the primary LiDAR are merged at
 // their registered pose; sweeps of the other LiDARs wait until the trajectory covers them and are
 // placed point by point with T_world_lidar(t) = T_world_body(t) * T_body_lidar (the extrinsic is
-// already applied by prepare_sweep, the trajectory interpolated at each point's time).
+// already applied by prepare_sweep, the trajectory interpolated at each point's time). With an IMU
+// the rotation between two registered poses follows the IMU (imu_aided_pose).
 #include <deque>
 #include <utility>
 #include <vector>
 
 #include "wearmap/core/trajectory.hpp"
+#include "wearmap/mapping/imu_track.hpp"
 #include "wearmap/mapping/voxel_map.hpp"
 
 namespace wearmap {
 
+// T_world_body(t) from the registered poses and the IMU: the translation as Trajectory::at gives it
+// (linear between the poses), the rotation R_a * dR_imu(t_a, t) * slerp(I, C, s) between the poses a
+// and b around t, s = (t - t_a) / (t_b - t_a) clamped to [0, 1]: the IMU's own rotation since a,
+// with the mismatch C = (R_a dR_imu(t_a, t_b))^-1 R_b at b spread over the interval (so the pose
+// is a's at t_a and b's at t_b). A 10 Hz slerp misses the wearer's sway within 0.1 s; the IMU does not.
+// Falls back to Trajectory::at when the IMU does not cover t or there are fewer than two poses.
+Eigen::Isometry3d imu_aided_pose(const Trajectory& trajectory, const ImuTrack& imu, double t);
+
 class MapBuilder {
  public:
-  MapBuilder(double voxel_m, bool per_point_time) : map_(voxel_m), per_point_time_(per_point_time) {}
+  // imu: when not null (and not empty), places the other LiDARs' points with imu_aided_pose.
+  MapBuilder(double voxel_m, bool per_point_time, const ImuTrack* imu = nullptr)
+      : map_(voxel_m), per_point_time_(per_point_time), imu_(imu && !imu->empty() ? imu : nullptr) {}
 
   // body: deskewed sweep in the body frame at t_ref; point times relative to t_sweep.
   void add_registered(const PointCloud& body, const Eigen::Isometry3d& T_world_body, double t_sweep,
@@ -40,6 +52,7 @@ class MapBuilder {
   };
   CentroidVoxelMap map_;
   bool per_point_time_;
+  const ImuTrack* imu_;
   std::deque<Pending> queue_;
   std::vector<std::pair<double, double>> rejected_;
   size_t merged_ = 0, dropped_ = 0;

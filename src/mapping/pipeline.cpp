@@ -219,7 +219,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       odometry.emplace(setup);
       t_sweep0 = sweep.t_sweep;
       // Beside the registration the back end is one thread; alone it may use them all.
-      backend.emplace(c, use_deskew, threaded ? 1 : c.num_threads);
+      backend.emplace(c, use_deskew, threaded ? 1 : c.num_threads, use_imu ? &imu : nullptr);
       if (threaded) {
         RunBackend* b = &*backend;
         eval_thread = stage(eval_queue, eval_error, "wearmap-eval", [b](BackendItem& item) { b->evaluate(item); });

@@ -92,8 +92,8 @@ std::vector<PreparedSecondary> SweepReader::remaining(double t_end) {
   return out;
 }
 
-RunBackend::RunBackend(const RunConfig& c, bool use_deskew, int eval_threads)
-    : evaluate_(c.evaluate), evaluator_(c, eval_threads), builder_(c.map_voxel_m, use_deskew) {}
+RunBackend::RunBackend(const RunConfig& c, bool use_deskew, int eval_threads, const ImuTrack* imu)
+    : evaluate_(c.evaluate), evaluator_(c, eval_threads), builder_(c.map_voxel_m, use_deskew, imu) {}
 
 void RunBackend::evaluate(const BackendItem& item) {
   if (!item.registered || !evaluate_) return;

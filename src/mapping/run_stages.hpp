@@ -76,7 +76,8 @@ struct BackendFrame {  // the back end's part of a FrameRecord
 // frame, only merge() takes the secondaries).
 class RunBackend {
  public:
-  RunBackend(const RunConfig& config, bool use_deskew, int eval_threads);
+  // imu: places the other LiDARs' points between the registered poses (MapBuilder); may be null.
+  RunBackend(const RunConfig& config, bool use_deskew, int eval_threads, const ImuTrack* imu = nullptr);
   void process(BackendItem& item) {
     evaluate(item);
     merge(item);

@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <random>
 
+#include "../../src/mapping/map_builder.hpp"
 #include "wearmap/core/pose.hpp"
+#include "wearmap/core/trajectory.hpp"
 #include "wearmap/mapping/imu_track.hpp"
 
 using namespace wearmap;
@@ -97,4 +99,54 @@ TEST(ImuFusion, WithoutRatesTheReportsAreSlerpedAsTheyAre) {
   // R_ground_body = R_ground_imu * R_imu_body at a sample time: exact.
   const Eigen::Matrix3d expect = truth(2.0) * rotation_from_rpy(0, 0, -M_PI / 2);
   EXPECT_LT(rotation_angle_rad(expect.transpose() * track.q_ground_body(2.0).toRotationMatrix()) / kDeg, 1e-9);
+}
+
+// The other LiDARs' points are placed between the 10 Hz registered poses (MapBuilder). A slerp
+// between the poses misses the motion inside the 0.1 s (the sway, the fast turn's curvature); the
+// IMU-aided pose follows it. Registered poses: the true orientation in a world frame turned 40 deg
+// from the IMU's ground frame (the deltas must not care) and moving at 1.2 m/s.
+TEST(ImuAidedPose, BetweenTenHzPosesFollowsTheImu_Below0p03DegRms_SlerpOver0p1Deg) {
+  const Eigen::Matrix3d R_world_ground = rotation_from_rpy(0, 0, 40 * kDeg);
+  const auto T_true = [&](double t) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = R_world_ground * truth(t);
+    T.translation() = Eigen::Vector3d(1.2 * t, 0.3, 1.5);
+    return T;
+  };
+  Trajectory poses;
+  for (int k = 0; k <= 100; ++k) poses.push_back(0.1 * k, T_true(0.1 * k));
+  const ImuTrack imu(samples(0.2, Eigen::Vector3d::Zero(), 5), Eigen::Isometry3d::Identity());
+  double aided = 0, slerped = 0, at_poses = 0, aided_max = 0;
+  int n = 0;
+  for (double t = 0.5; t < 9.5; t += 0.0071) {
+    const Eigen::Matrix3d R = T_true(t).linear();
+    const Eigen::Isometry3d A = imu_aided_pose(poses, imu, t);
+    const double ea = rotation_angle_rad(R.transpose() * A.linear()) / kDeg;
+    const double es = rotation_angle_rad(R.transpose() * poses.at(t).linear()) / kDeg;
+    aided += ea * ea;
+    slerped += es * es;
+    aided_max = std::max(aided_max, ea);
+    EXPECT_LT((A.translation() - poses.at(t).translation()).norm(), 1e-12) << "the translation is the trajectory's";
+    ++n;
+  }
+  for (int k = 5; k < 95; ++k) {  // at a pose time the pose itself
+    const Eigen::Isometry3d A = imu_aided_pose(poses, imu, 0.1 * k);
+    at_poses = std::max(at_poses, rotation_angle_rad(T_true(0.1 * k).linear().transpose() * A.linear()) / kDeg);
+  }
+  aided = std::sqrt(aided / n);
+  slerped = std::sqrt(slerped / n);
+  std::printf("between 10 Hz poses: IMU-aided %.4f deg rms (max %.4f), slerp %.4f deg rms; at the poses %.2g deg\n",
+              aided, aided_max, slerped, at_poses);
+  EXPECT_LT(aided, 0.03);
+  EXPECT_GT(slerped, 0.1);
+  EXPECT_LT(at_poses, 1e-5);  // (rotation_angle_rad resolves ~1e-8 rad)
+}
+
+TEST(ImuAidedPose, WithoutImuCoverageItIsTheTrajectorysPose) {
+  Trajectory poses;
+  poses.push_back(20.0, pose_from_xyz_rpy_deg({0, 0, 0}, {0, 0, 0}));
+  poses.push_back(20.1, pose_from_xyz_rpy_deg({0.1, 0, 0}, {0, 0, 10}));
+  const ImuTrack imu(samples(0.0, Eigen::Vector3d::Zero(), 1), Eigen::Isometry3d::Identity());  // 0-10 s
+  const Eigen::Isometry3d A = imu_aided_pose(poses, imu, 20.05), B = poses.at(20.05, true);
+  EXPECT_LT((A.matrix() - B.matrix()).norm(), 1e-12);
 }
