@@ -132,15 +132,22 @@ SimSummary simulate_dataset(const Site& site, const SimConfig& cfg_in, const fs:
   });
 
   std::vector<double> times(n);
-  Trajectory truth;
-  for (size_t k = 0; k < n; ++k) {
-    times[k] = sweep_start_time(k, cfg.lidar.rate_hz);
-    truth.push_back(times[k], walk.T_world_body(times[k]));
-  }
+  for (size_t k = 0; k < n; ++k) times[k] = sweep_start_time(k, cfg.lidar.rate_hz);
   write_times(tmp.path / "lidar" / "times.txt", times);
   if (cfg.vertical) write_times(tmp.path / "lidar2" / "times.txt", times);
-  write_tum(tmp.path / "groundtruth.tum", truth);
   const double t_end = sweep_start_time(n, cfg.lidar.rate_hz);
+  // The ground truth at 100 Hz, a motion-capture rate, over [first sweep start, last sweep end]: the
+  // evaluation interpolates it at the estimate's times (mid-sweep). Once per sweep start it was
+  // interpolated halfway between samples, which misses the walk's sway and bob within 0.1 s (up to
+  // ~0.25 deg, test ImuAidedPose): that, not the estimate, was most of the ATE rotation column.
+  constexpr double kTruthRateHz = 100.0;
+  Trajectory truth;
+  const auto n_truth = static_cast<size_t>(std::floor((t_end - times.front()) * kTruthRateHz + 1e-9));
+  for (size_t j = 0; j <= n_truth; ++j) {
+    const double t = times.front() + static_cast<double>(j) / kTruthRateHz;
+    truth.push_back(t, walk.T_world_body(t));
+  }
+  write_tum(tmp.path / "groundtruth.tum", truth);
   write_imu_csv(tmp.path / "imu.csv", simulate_imu(walk, cfg.T_body_imu, cfg.imu, times.front(), t_end, cfg.seed));
   write_rig(tmp.path / "rig.yaml", make_rig(cfg_in, walk));
   if (!site.references.empty()) write_reference(tmp.path / "reference.yaml", site.references);

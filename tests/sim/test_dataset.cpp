@@ -76,9 +76,12 @@ TEST(SimDataset, LayoutAndConsistentFiles) {
   EXPECT_LT(rotation_error_deg(rig.lidars[1].T_body_sensor, SimConfig::default_T_body_lidar2()), 1e-6);
   const Trajectory gt = read_tum(out / "groundtruth.tum");
   const std::vector<double> times = read_times(out / "lidar/times.txt");
-  ASSERT_EQ(gt.size(), 15u);
   ASSERT_EQ(times.size(), 15u);
-  for (size_t k = 0; k < times.size(); ++k) EXPECT_NEAR(gt[k].t, times[k], 1e-9);
+  // The truth at 100 Hz from the first sweep's start to the last one's end (15 sweeps of 0.1 s here).
+  ASSERT_GE(gt.size(), 150u);
+  EXPECT_NEAR(gt[0].t, times.front(), 1e-9);
+  for (size_t j = 1; j < gt.size(); ++j) EXPECT_NEAR(gt[j].t - gt[j - 1].t, 0.01, 1e-9);
+  EXPECT_GE(gt[gt.size() - 1].t + 0.01, times.back() + 0.1 - 1e-6);
   ASSERT_TRUE(rig.initial_pose.has_value());
   EXPECT_LT(translation_error_m(*rig.initial_pose, gt[0].T), 1e-6);
   const auto imu = read_imu_csv(out / "imu.csv");
