@@ -6,22 +6,39 @@
 
 namespace wearmap {
 
-Eigen::Isometry3d imu_aided_pose(const Trajectory& trajectory, const ImuTrack& imu, double t) {
-  Eigen::Isometry3d T = trajectory.at(t, true);
-  const auto& poses = trajectory.poses();
-  if (poses.size() < 2 || !imu.covers(t)) return T;
+ImuAidedPoses::ImuAidedPoses(const Trajectory& trajectory, const ImuTrack& imu) : traj_(trajectory), imu_(imu) {}
+
+Eigen::Isometry3d ImuAidedPoses::operator()(double t) {
+  const auto& poses = traj_.poses();
+  if (poses.size() < 2 || !imu_.covers(t)) return traj_.at(t, true);
   const auto it =
       std::upper_bound(poses.begin(), poses.end(), t, [](double v, const StampedPose& p) { return v < p.t; });
   const size_t i1 = std::clamp<size_t>(static_cast<size_t>(it - poses.begin()), 1, poses.size() - 1);
   const StampedPose &a = poses[i1 - 1], &b = poses[i1];
-  if (!imu.covers(a.t) || !imu.covers(b.t)) return T;
-  const Eigen::Quaterniond qa(a.T.linear()), qb(b.T.linear());
-  const Eigen::Quaterniond imu_a_inv = imu.q_ground_body(a.t).conjugate();
-  const Eigen::Quaterniond d_at = imu_a_inv * imu.q_ground_body(t), d_ab = imu_a_inv * imu.q_ground_body(b.t);
-  const Eigen::Quaterniond mismatch = (qa * d_ab).conjugate() * qb;
-  const double s = std::clamp((t - a.t) / (b.t - a.t), 0.0, 1.0);
-  T.linear() = (qa * d_at * Eigen::Quaterniond::Identity().slerp(s, mismatch)).normalized().toRotationMatrix();
+  if (i1 != interval_) {  // the interval's ends, once per interval (a sweep spans one to three)
+    interval_ = i1;
+    covered_ = imu_.covers(a.t) && imu_.covers(b.t);
+    if (covered_) {
+      qa_ = Eigen::Quaterniond(a.T.linear());
+      imu_a_inv_ = imu_.q_ground_body(a.t).conjugate();
+      mismatch_ = (qa_ * (imu_a_inv_ * imu_.q_ground_body(b.t))).conjugate() * Eigen::Quaterniond(b.T.linear());
+    }
+  }
+  if (!covered_) return traj_.at(t, true);
+  const double s = (t - a.t) / (b.t - a.t);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  // The translation exactly as Trajectory::at gives it (lerp; beyond the ends its extrapolation).
+  T.translation() = s >= 0.0 && s <= 1.0 ? Eigen::Vector3d((1.0 - s) * a.T.translation() + s * b.T.translation())
+                                         : traj_.at(t, true).translation();
+  const Eigen::Quaterniond d_at = imu_a_inv_ * imu_.q_ground_body(t);
+  T.linear() = (qa_ * d_at * Eigen::Quaterniond::Identity().slerp(std::clamp(s, 0.0, 1.0), mismatch_))
+                   .normalized()
+                   .toRotationMatrix();
   return T;
+}
+
+Eigen::Isometry3d imu_aided_pose(const Trajectory& trajectory, const ImuTrack& imu, double t) {
+  return ImuAidedPoses(trajectory, imu)(t);
 }
 
 void MapBuilder::add_registered(const PointCloud& body, const Eigen::Isometry3d& T, double t_sweep,
@@ -62,7 +79,10 @@ void MapBuilder::flush(const Trajectory& traj, const std::vector<uint32_t>& pose
     if (per_point_time_ && c.has_time()) {
       // deskew_in_place with the world pose as the "motion": maps each point by T_world_body(t_i).
       const double t0 = p.t;
-      if (imu_) deskew_in_place(c, [&traj, t0, this](double tau) { return imu_aided_pose(traj, *imu_, t0 + tau); });
+      if (imu_) {
+        ImuAidedPoses pose(traj, *imu_);
+        deskew_in_place(c, [&pose, t0](double tau) { return pose(t0 + tau); });
+      }
       else deskew_in_place(c, [&traj, t0](double tau) { return traj.at(t0 + tau, true); });
     } else {
       const double tm = p.t + 0.5 * p.duration;

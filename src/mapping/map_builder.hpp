@@ -22,6 +22,20 @@ namespace wearmap {
 // Falls back to Trajectory::at when the IMU does not cover t or there are fewer than two poses.
 Eigen::Isometry3d imu_aided_pose(const Trajectory& trajectory, const ImuTrack& imu, double t);
 
+// imu_aided_pose at many times (a sweep's deskew samples): each interval's ends are looked up once.
+class ImuAidedPoses {
+ public:
+  ImuAidedPoses(const Trajectory& trajectory, const ImuTrack& imu);  // both must outlive this
+  Eigen::Isometry3d operator()(double t);
+
+ private:
+  const Trajectory& traj_;
+  const ImuTrack& imu_;
+  size_t interval_ = 0;  // index of the pose after the cached interval (0: none)
+  bool covered_ = false;
+  Eigen::Quaterniond qa_, imu_a_inv_, mismatch_;
+};
+
 class MapBuilder {
  public:
   // imu: when not null (and not empty), places the other LiDARs' points with imu_aided_pose.
