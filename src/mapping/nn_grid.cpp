@@ -32,12 +32,16 @@ NnGrid::NnGrid(double cell_m, double dedup_voxel_m) : cell_m_(cell_m), dedup_(de
   if (dedup_) voxel_keys_.inv = 1.0 / dedup_voxel_m;
 }
 
-float NnGrid::scan(const Cell& c, const float q[3], float best) {
+float NnGrid::scan(const Cell& c, const float q[3], float best) const {
+  if (bulk_) return scan(arena_.data() + c.offset, size_t{(c.n + 3) / 4} * kBlock, q, best);
+  return scan(c.blocks.data(), c.blocks.size(), q, best);
+}
+
+float NnGrid::scan(const float* p, size_t floats, const float q[3], float best) {
   typedef float v4 __attribute__((vector_size(16)));  // GCC / Clang vector extension: SSE on x86-64
   const v4 qx = {q[0], q[0], q[0], q[0]}, qy = {q[1], q[1], q[1], q[1]}, qz = {q[2], q[2], q[2], q[2]};
   v4 b = {best, best, best, best};
-  const float* p = c.blocks.data();
-  for (size_t k = 0; k < c.blocks.size(); k += kBlock) {
+  for (size_t k = 0; k < floats; k += kBlock) {
     v4 x, y, z;
     std::memcpy(&x, p + k, sizeof(v4));
     std::memcpy(&y, p + k + 4, sizeof(v4));
@@ -56,6 +60,7 @@ void NnGrid::clear() {
   const size_t cells = used_;
   used_ = 0;
   points_ = 0;
+  bulk_ = false;
   cells_keys_.origin.reset();
   voxel_keys_.origin.reset();
   cells_index_ = SlotTable();
@@ -64,7 +69,57 @@ void NnGrid::clear() {
   cells_index_.reserve(cells, [this](uint32_t s) { return cells_[s].key; });
 }
 
+void NnGrid::assign(const std::vector<Eigen::Vector3d>& points) {
+  clear();
+  if (dedup_) return add(points);
+  const auto cell_key_of = [this](uint32_t s) { return cells_[s].key; };
+  // (1) The cell of each point (runs of points share one: the slot is known without a lookup).
+  cell_of_.resize(points.size());
+  uint64_t last_key = 0;
+  uint32_t last_slot = SlotTable::kNone;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const uint64_t ck = key_of_point(cells_keys_, points[i]);
+    if (last_slot == SlotTable::kNone || ck != last_key) {
+      bool inserted = false;
+      last_slot = cells_index_.find_or_insert(ck, static_cast<uint32_t>(used_), cell_key_of, &inserted);
+      if (inserted) {
+        if (used_ == cells_.size()) cells_.emplace_back();
+        cells_[used_++].key = ck;
+      }
+      last_key = ck;
+    }
+    cell_of_[i] = last_slot;
+    ++cells_[last_slot].n;
+  }
+  // (2) The cells' blocks one after the other; unused lanes hold kFar.
+  uint32_t floats = 0;
+  for (size_t c = 0; c < used_; ++c) {
+    cells_[c].offset = floats;
+    floats += (cells_[c].n + 3) / 4 * kBlock;
+    cells_[c].n = 0;  // counted again while filling
+  }
+  arena_.assign(floats, kFar);
+  // (3) The points in index order into their cell's blocks (the order add() gives).
+  for (size_t i = 0; i < points.size(); ++i) {
+    Cell& cell = cells_[cell_of_[i]];
+    const Eigen::Vector3f v = (points[i] - *cells_keys_.origin).cast<float>();
+    float* b = arena_.data() + cell.offset + cell.n / 4 * kBlock + cell.n % 4;
+    b[0] = v.x(), b[4] = v.y(), b[8] = v.z();
+    ++cell.n;
+  }
+  points_ = points.size();
+  bulk_ = true;
+}
+
 void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
+  if (bulk_) {  // a grid built by assign() grows as add() would have built it: its cells get their own blocks
+    for (size_t c = 0; c < used_; ++c) {
+      Cell& cell = cells_[c];
+      const float* b = arena_.data() + cell.offset;
+      cell.blocks.assign(b, b + (cell.n + 3) / 4 * kBlock);
+    }
+    bulk_ = false;
+  }
   const auto cell_key_of = [this](uint32_t s) { return cells_[s].key; };
   // The points come sorted by voxel (the evaluation's downsample order): runs of them share a cell,
   // whose slot is then known without a hash lookup.
@@ -78,10 +133,10 @@ void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
   for (size_t b0 = 0; b0 < points.size(); b0 += kBatch) {
     const size_t nb = std::min(kBatch, points.size() - b0);
     if (dedup_) {
-      voxels_.reserve(voxels_.size() + nb);  // insert_hashed needs the room
+      voxels_.reserve_more(nb);  // insert_hashed needs the room
       for (size_t j = 0; j < nb; ++j) {
         vkey[j] = key_of_point(voxel_keys_, points[b0 + j]);
-        vhash[j] = mix64(vkey[j]);
+        vhash[j] = VoxelBlockSet::hash_of(vkey[j]);
         voxels_.prefetch(vhash[j]);
       }
     }
@@ -183,6 +238,41 @@ double NnGrid::nearest_sq(const Eigen::Vector3d& query) const {
   return nearest_far(q, f, cx, cy, cz, margin, best);
 }
 
+void NnGrid::nearest_sq_all(const std::vector<Eigen::Vector3d>& queries, double cap_sq, std::vector<double>& out) const {
+  const ptrdiff_t n = static_cast<ptrdiff_t>(queries.size());
+  out.resize(queries.size());
+  if (points_ == 0) {
+    for (double& d : out) d = std::min(std::numeric_limits<double>::infinity(), cap_sq);
+    return;
+  }
+  // Query i + kTable: its cell's hash, table entry prefetched; i + kRecord: the slot in that entry
+  // (first probe position; a wrong guess only costs a useless prefetch), its record prefetched;
+  // i + kData: the start of its blocks prefetched; query i answered by nearest_sq().
+  constexpr ptrdiff_t kTable = 8, kRecord = 4, kData = 2, kRing = 16;
+  uint64_t hash[kRing];
+  uint32_t slot[kRing];
+  const Eigen::Vector3d origin = *cells_keys_.origin;
+  for (ptrdiff_t i = -kTable; i < n; ++i) {
+    if (const ptrdiff_t j = i + kTable; j < n) {
+      const Eigen::Vector3d u = (queries[j] - origin) / cell_m_;
+      hash[j % kRing] = mix64(KeyPacker::pack(static_cast<int64_t>(floor_fast(u.x())), static_cast<int64_t>(floor_fast(u.y())),
+                                              static_cast<int64_t>(floor_fast(u.z()))));
+      cells_index_.prefetch(hash[j % kRing]);
+    }
+    if (const ptrdiff_t j = i + kRecord; j >= 0 && j < n) {
+      slot[j % kRing] = cells_index_.peek(hash[j % kRing]);
+      if (slot[j % kRing] != SlotTable::kNone) __builtin_prefetch(&cells_[slot[j % kRing]]);
+    }
+    if (const ptrdiff_t j = i + kData; j >= 0 && j < n && slot[j % kRing] != SlotTable::kNone) {
+      const Cell& c = cells_[slot[j % kRing]];
+      const float* b = bulk_ ? arena_.data() + c.offset : c.blocks.data();
+      __builtin_prefetch(b);
+      __builtin_prefetch(b + 16);
+    }
+    if (i >= 0) out[i] = std::min(nearest_sq(queries[i]), cap_sq);
+  }
+}
+
 // Rings 2..kMaxRings (rare: nothing within a cell of the query), then the brute-force fallback.
 double NnGrid::nearest_far(const float q[3], const Eigen::Vector3d& f, int64_t cx, int64_t cy, int64_t cz,
                            double margin, double best) const {
@@ -234,6 +324,7 @@ size_t NnGrid::memory_bytes() const {
   size_t b = cells_index_.memory_bytes() + voxels_.memory_bytes() +
              cells_.capacity() * sizeof(Cell);
   for (const Cell& c : cells_) b += c.blocks.capacity() * sizeof(float);
+  b += arena_.capacity() * sizeof(float) + cell_of_.capacity() * sizeof(uint32_t);
   return b;
 }
 

@@ -26,11 +26,21 @@ class NnGrid {
   explicit NnGrid(double cell_m = 0.25, double dedup_voxel_m = 0.0);
 
   void add(const std::vector<Eigen::Vector3d>& points);
+  // clear() + add(points) for a grid without deduplication, built in bulk: the points' cells are
+  // counted first and their blocks laid out one cell after the other in one array (no growing
+  // vector per cell; the queries then read one compact array). The same cells, the same float
+  // coordinates in each cell, the same answers. The evaluation's previous-sweep grid, every sweep.
+  void assign(const std::vector<Eigen::Vector3d>& points);
   // Empties the grid (a new origin is taken from the next point) but keeps the cells' memory: the
   // evaluation refills the previous-sweep grid every sweep.
   void clear();
   // Squared distance from q to the nearest point; +inf when the grid is empty.
   double nearest_sq(const Eigen::Vector3d& q) const;
+  // out[i] = min(nearest_sq(queries[i]), cap_sq) for every query (the evaluation's loop): the same
+  // values. The own cell of the query a few ahead is looked up early and prefetched (its table
+  // entry, then its record, then its first blocks), so those cache misses overlap the queries
+  // before it instead of stalling each query in turn.
+  void nearest_sq_all(const std::vector<Eigen::Vector3d>& queries, double cap_sq, std::vector<double>& out) const;
   size_t size() const { return points_; }
   bool empty() const { return points_ == 0; }
   size_t memory_bytes() const;
@@ -46,10 +56,12 @@ class NnGrid {
   struct Cell {
     uint64_t key = 0;
     uint32_t n = 0;
-    std::vector<float> blocks;
+    uint32_t offset = 0;        // assign(): its first block in arena_
+    std::vector<float> blocks;  // add(): its own blocks
   };
   // min(best, squared distance from q to each point of c), q relative to the origin.
-  static float scan(const Cell& c, const float q[3], float best);
+  float scan(const Cell& c, const float q[3], float best) const;
+  static float scan(const float* blocks, size_t floats, const float q[3], float best);
   double brute_force_sq(const float q[3]) const;
   // nearest_sq() beyond ring 1: best is the distance found in rings 0 and 1.
   double nearest_far(const float q[3], const Eigen::Vector3d& f, int64_t cx, int64_t cy, int64_t cz, double margin,
@@ -60,9 +72,12 @@ class NnGrid {
   SlotTable cells_index_;
   std::vector<Cell> cells_;  // cells_[0, used_) are in use; the rest keep their memory for reuse
   size_t used_ = 0;
+  bool bulk_ = false;          // built by assign(): the cells' blocks are in arena_
+  std::vector<float> arena_;   // assign(): every cell's blocks, cell after cell
+  std::vector<uint32_t> cell_of_;  // assign(): the cell of each point
   bool dedup_;
   KeyPacker voxel_keys_;
-  KeySet voxels_;  // the occupied dedup voxels
+  VoxelBlockSet voxels_;  // the occupied dedup voxels
   size_t points_ = 0;
 };
 

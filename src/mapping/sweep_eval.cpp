@@ -30,8 +30,7 @@ void SweepEvaluator::evaluate(const OdometryFrame& f, FrameRecord& rec) {
     if (threads_ != 1)
       return nn_distance_stats(
           aligned, [&](const Eigen::Vector3d& p) { return std::min(g.nearest_sq(p), cap2); }, dmax, threads_);
-    d2_.resize(aligned.size());
-    for (size_t i = 0; i < aligned.size(); ++i) d2_[i] = std::min(g.nearest_sq(aligned[i]), cap2);
+    g.nearest_sq_all(aligned, cap2, d2_);
     return distance_stats_from_sq(d2_, dmax);
   };
   if (!f.first && !prev_.empty()) {
@@ -52,8 +51,7 @@ void SweepEvaluator::evaluate(const OdometryFrame& f, FrameRecord& rec) {
   raw_world_.resize(body.size());
   for (size_t i = 0; i < body.size(); ++i) raw_world_[i] = R * body[i] + t;
   voxel_downsample_xyz(raw_world_, config_.eval_voxel_m, world_);
-  prev_.clear();
-  prev_.add(world_);
+  prev_.assign(world_);
   if (to_map_) map_.add(world_);
 }
 
