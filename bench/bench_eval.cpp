@@ -6,8 +6,7 @@
 //  - BM_PrevGrid_*: the previous-sweep grid rebuilt from a sweep's 5 cm centroids, then the next
 //    sweep's 0.2 m points queried in it: NnGrid::assign (bulk build) vs clear() + add();
 //  - BM_EvalLoop: the evaluation of 60 sweeps as SweepEvaluator does it in scan-to-map (5 cm
-//    centroids, queries against the previous sweep and the deduplicated 5 cm map, both updated),
-//    with the batched queries (NnGrid::nearest_sq_all) vs one nearest_sq() call at a time.
+//    centroids, queries against the previous sweep and the deduplicated 5 cm map, both updated).
 // Sweeps: the primary LiDAR of a simulated 10 s walk at the true pose of each point's time.
 #include <benchmark/benchmark.h>
 
@@ -160,21 +159,13 @@ void BM_EvalLoop(benchmark::State& state) {
   std::vector<std::vector<Eigen::Vector3d>> queries(clouds.size());
   for (size_t k = 0; k < clouds.size(); ++k) voxel_downsample_xyz(clouds[k], 0.2, queries[k]);
   std::vector<Eigen::Vector3d> world;
-  std::vector<double> d2;
   double sum = 0.0;
   for (auto _ : state) {
     sum = 0.0;
     detail::NnGrid map(0.35, 0.05), prev(0.35);
     for (size_t k = 0; k < clouds.size(); ++k) {
       if (k > 0)
-        for (const detail::NnGrid* g : {&prev, &map}) {
-          if (state.range(0)) {
-            g->nearest_sq_all(queries[k], 1600.0, d2);
-            for (double d : d2) sum += d;
-          } else {
-            for (const Eigen::Vector3d& q : queries[k]) sum += std::min(g->nearest_sq(q), 1600.0);
-          }
-        }
+        for (const Eigen::Vector3d& q : queries[k]) sum += std::min(prev.nearest_sq(q), 1600.0) + std::min(map.nearest_sq(q), 1600.0);
       voxel_downsample_xyz(clouds[k], 0.05, world);
       prev.assign(world);
       map.add(world);
@@ -198,6 +189,5 @@ BENCHMARK(BM_Downsample_Blocks)->Arg(5)->Arg(20)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Downsample_HashBaseline)->Arg(5)->Arg(20)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PrevGrid_Assign)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PrevGrid_ClearAddBaseline)->Unit(benchmark::kMillisecond);
-// Argument: 1 = the batched queries (nearest_sq_all, with prefetching), 0 = one nearest_sq at a time.
-BENCHMARK(BM_EvalLoop)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EvalLoop)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

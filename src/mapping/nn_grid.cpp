@@ -238,41 +238,6 @@ double NnGrid::nearest_sq(const Eigen::Vector3d& query) const {
   return nearest_far(q, f, cx, cy, cz, margin, best);
 }
 
-void NnGrid::nearest_sq_all(const std::vector<Eigen::Vector3d>& queries, double cap_sq, std::vector<double>& out) const {
-  const ptrdiff_t n = static_cast<ptrdiff_t>(queries.size());
-  out.resize(queries.size());
-  if (points_ == 0) {
-    for (double& d : out) d = std::min(std::numeric_limits<double>::infinity(), cap_sq);
-    return;
-  }
-  // Query i + kTable: its cell's hash, table entry prefetched; i + kRecord: the slot in that entry
-  // (first probe position; a wrong guess only costs a useless prefetch), its record prefetched;
-  // i + kData: the start of its blocks prefetched; query i answered by nearest_sq().
-  constexpr ptrdiff_t kTable = 8, kRecord = 4, kData = 2, kRing = 16;
-  uint64_t hash[kRing];
-  uint32_t slot[kRing];
-  const Eigen::Vector3d origin = *cells_keys_.origin;
-  for (ptrdiff_t i = -kTable; i < n; ++i) {
-    if (const ptrdiff_t j = i + kTable; j < n) {
-      const Eigen::Vector3d u = (queries[j] - origin) / cell_m_;
-      hash[j % kRing] = mix64(KeyPacker::pack(static_cast<int64_t>(floor_fast(u.x())), static_cast<int64_t>(floor_fast(u.y())),
-                                              static_cast<int64_t>(floor_fast(u.z()))));
-      cells_index_.prefetch(hash[j % kRing]);
-    }
-    if (const ptrdiff_t j = i + kRecord; j >= 0 && j < n) {
-      slot[j % kRing] = cells_index_.peek(hash[j % kRing]);
-      if (slot[j % kRing] != SlotTable::kNone) __builtin_prefetch(&cells_[slot[j % kRing]]);
-    }
-    if (const ptrdiff_t j = i + kData; j >= 0 && j < n && slot[j % kRing] != SlotTable::kNone) {
-      const Cell& c = cells_[slot[j % kRing]];
-      const float* b = bulk_ ? arena_.data() + c.offset : c.blocks.data();
-      __builtin_prefetch(b);
-      __builtin_prefetch(b + 16);
-    }
-    if (i >= 0) out[i] = std::min(nearest_sq(queries[i]), cap_sq);
-  }
-}
-
 // Rings 2..kMaxRings (rare: nothing within a cell of the query), then the brute-force fallback.
 double NnGrid::nearest_far(const float q[3], const Eigen::Vector3d& f, int64_t cx, int64_t cy, int64_t cz,
                            double margin, double best) const {

@@ -36,11 +36,6 @@ class NnGrid {
   void clear();
   // Squared distance from q to the nearest point; +inf when the grid is empty.
   double nearest_sq(const Eigen::Vector3d& q) const;
-  // out[i] = min(nearest_sq(queries[i]), cap_sq) for every query (the evaluation's loop): the same
-  // values. The own cell of the query a few ahead is looked up early and prefetched (its table
-  // entry, then its record, then its first blocks), so those cache misses overlap the queries
-  // before it instead of stalling each query in turn.
-  void nearest_sq_all(const std::vector<Eigen::Vector3d>& queries, double cap_sq, std::vector<double>& out) const;
   size_t size() const { return points_; }
   bool empty() const { return points_ == 0; }
   size_t memory_bytes() const;

@@ -30,7 +30,8 @@ void SweepEvaluator::evaluate(const OdometryFrame& f, FrameRecord& rec) {
     if (threads_ != 1)
       return nn_distance_stats(
           aligned, [&](const Eigen::Vector3d& p) { return std::min(g.nearest_sq(p), cap2); }, dmax, threads_);
-    g.nearest_sq_all(aligned, cap2, d2_);
+    d2_.resize(aligned.size());
+    for (size_t i = 0; i < aligned.size(); ++i) d2_[i] = std::min(g.nearest_sq(aligned[i]), cap2);
     return distance_stats_from_sq(d2_, dmax);
   };
   if (!f.first && !prev_.empty()) {

@@ -110,30 +110,3 @@ TEST(NnGridAssign, EqualsClearAndAdd) {
   EXPECT_TRUE(bulk.empty());
   EXPECT_TRUE(std::isinf(bulk.nearest_sq(offset)));
 }
-
-// The evaluation's batched queries (with the cells of later queries prefetched) give each query's
-// nearest_sq capped at cap_sq, bit for bit, on a deduplicating map grid, a bulk-built grid and an
-// empty one; batches shorter than the prefetch distance included.
-TEST(NnGridBatch, NearestSqAllEqualsOneByOne) {
-  std::mt19937 rng(17);
-  std::uniform_real_distribution<double> u(0.0, 1.0), qx(-2.0, 9.0);
-  const Eigen::Vector3d offset(320000.0, 4100000.0, 30.0);
-  std::vector<Eigen::Vector3d> pts;
-  for (int i = 0; i < 12000; ++i) {
-    const double a = u(rng) * 7.0, b = u(rng) * 3.0;
-    pts.push_back(offset + (i % 2 ? Eigen::Vector3d(a, b, 0.0) : Eigen::Vector3d(a, 3.0, b)));
-  }
-  detail::NnGrid map(0.35, 0.05), prev(0.35), empty(0.35);
-  map.add(pts);
-  prev.assign(pts);
-  for (size_t n : {size_t{0}, size_t{1}, size_t{5}, size_t{3000}}) {
-    std::vector<Eigen::Vector3d> q;
-    for (size_t i = 0; i < n; ++i) q.push_back(offset + Eigen::Vector3d(qx(rng), qx(rng) * 0.5, qx(rng) * 0.5));
-    for (const detail::NnGrid* g : {&map, &prev, &empty}) {
-      std::vector<double> out = {7.0};
-      g->nearest_sq_all(q, 0.5, out);
-      ASSERT_EQ(out.size(), n);
-      for (size_t i = 0; i < n; ++i) ASSERT_EQ(out[i], std::min(g->nearest_sq(q[i]), 0.5)) << "query " << i << " of " << n;
-    }
-  }
-}
