@@ -6,6 +6,7 @@ registration: ndt            # ndt | icp | point-to-plane
 imu: auto                    # auto (on when imu.csv exists) | on | off
 imu_mode: both               # prealign (IMU rotation as the initial guess) | prior | both
 imu_heading_prior: false     # prior/both: false = roll/pitch only (gravity); indoor heading is doubtful
+imu_fusion_time_constant_s: 1.0  # with gyro rates: gyro integral pulled to the reports over this (0 = reports as is)
 deskew: auto                 # auto (on when points carry a time) | on | off
 deskew_iterations: 0         # re-deskew with the registered motion + re-register passes
 # Sweep preparation (body frame)

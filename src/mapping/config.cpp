@@ -3,6 +3,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -19,6 +20,7 @@ void visit_fields(Config& c, Visitor&& v) {
   v("imu", c.imu);
   v("imu_mode", c.imu_mode);
   v("imu_heading_prior", c.imu_heading_prior);
+  v("imu_fusion_time_constant_s", c.imu_fusion_time_constant_s);
   v("deskew", c.deskew);
   v("deskew_iterations", c.deskew_iterations);
   v("min_range_m", c.min_range_m);
@@ -153,6 +155,8 @@ void validate(const RunConfig& c) {
   positive("eval_max_correspondence_m", c.eval_max_correspondence_m);
   positive("eval_radius_m", c.eval_radius_m);  // the cap of a nearest-neighbour distance
   if (c.min_range_m < 0 || c.max_range_m <= c.min_range_m) throw usage_error("max_range_m", "must exceed min_range_m >= 0");
+  if (!(c.imu_fusion_time_constant_s >= 0.0 && std::isfinite(c.imu_fusion_time_constant_s)))
+    throw usage_error("imu_fusion_time_constant_s", "must be >= 0 s (0 = the reported orientations)");
   if (c.local_map_radius_m < 0) throw usage_error("local_map_radius_m", "must be >= 0");
   if (!(c.ndt_fine_resolution_m >= 0.0)) throw usage_error("ndt_fine_resolution_m", "must be >= 0 (0 = off)");
   if (c.ndt_neighbors != 1 && c.ndt_neighbors != 7 && c.ndt_neighbors != 27)

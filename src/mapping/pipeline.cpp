@@ -107,7 +107,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   const bool use_imu = c.imu == "on" || (c.imu == "auto" && !rec.imu.empty());
   c.imu = use_imu ? "on" : "off";
   const Eigen::Isometry3d T_body_imu = rec.rig.imu ? rec.rig.imu->T_body_sensor : Eigen::Isometry3d::Identity();
-  const ImuTrack imu(use_imu ? rec.imu : std::vector<ImuSample>{}, T_body_imu);
+  const ImuTrack imu(use_imu ? rec.imu : std::vector<ImuSample>{}, T_body_imu, c.imu_fusion_time_constant_s);
   const double rate0 = !rec.rig.lidars.empty() && rec.rig.lidars[0].rate_hz > 0 ? rec.rig.lidars[0].rate_hz : 10.0;
 
   // Stages (run_stages.hpp): reading + preparing ahead -> odometry (this thread) -> evaluation +

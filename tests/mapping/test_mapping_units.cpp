@@ -62,6 +62,11 @@ TEST(RunConfig, BadValuesAreUsageErrors) {
   EXPECT_THROW(apply_setting(d, "reg_voxel_m", "abc"), Error);
   apply_setting(d, "reg_voxel_m", "0.3");
   EXPECT_DOUBLE_EQ(d.reg_voxel_m, 0.3);
+  RunConfig e;
+  apply_setting(e, "imu_fusion_time_constant_s", "-0.5");
+  EXPECT_THROW(validate(e), Error) << "a negative time constant";
+  apply_setting(e, "imu_fusion_time_constant_s", "0");
+  EXPECT_NO_THROW(validate(e)) << "0 = the reported orientations";
   try {
     apply_setting(d, "map_formats", "las,xyz");
     validate(d);

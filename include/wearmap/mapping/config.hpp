@@ -17,6 +17,10 @@ struct RunConfig {
   std::string imu_mode = "both";
   bool imu_heading_prior = false;      // prior/both: also pull the heading; off: roll/pitch only (gravity),
                                        // a magnetometer heading is doubtful indoors (2 deg/min drift: 0.54 -> 1.0 cm)
+  // With gyro rates in imu.csv: the time constant (s) pulling the gyro integral toward the reported
+  // orientation (ImuTrack's complementary filter); 0 = the reported orientations as they are. Longer
+  // trusts the gyro more (a noisy AHRS), shorter the reports (a drifting gyro).
+  double imu_fusion_time_constant_s = 1.0;
   std::string deskew = "auto";         // auto (on when points carry times) | on | off
   int deskew_iterations = 0;           // re-deskew with the registered motion + re-register passes
   // Sweep preparation (body frame = rig.body_frame).
