@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "wearmap/core/error.hpp"
@@ -39,6 +40,18 @@ TEST(RunConfig, YamlRoundTripKeepsEveryField) {
   EXPECT_EQ(d.mode, "scan-to-scan");
   EXPECT_DOUBLE_EQ(d.body_box_min_m[1], -2.0);
   fs::remove(p);
+}
+
+TEST(RunConfig, DataRunYamlListsEveryKeyAtItsDefault) {
+  // data/run.yaml says "These are the defaults": every field present (to_yaml has them all) and equal.
+  const fs::path p = fs::path(WEARMAP_SOURCE_DIR) / "data" / "run.yaml";
+  EXPECT_EQ(to_json(load_run_config(p)), to_json(RunConfig{}));
+  std::ifstream in(p);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const nlohmann::json defaults = nlohmann::json::parse(to_json(RunConfig{}));
+  ASSERT_GE(defaults.size(), 30u);  // parsed as an object (39 keys in session 6)
+  for (const auto& item : defaults.items())
+    EXPECT_NE(text.find("\n" + item.key() + ":"), std::string::npos) << item.key() << " is missing from " << p;
 }
 
 TEST(RunConfig, UnknownKeyIsAnErrorNamingKeyAndLine) {
