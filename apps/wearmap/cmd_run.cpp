@@ -109,6 +109,13 @@ cli::Runner setup(CLI::App& sub) {
     wearmap::prepare_output_dir(o->out, o->force);
     Recording rec = open_recording(o->input, cli::recording_options(*o));
     cli::install_sigint();
+    // The whole-run evaluation (ATE / RPE, the reference check) runs beside the map writers
+    // (write_run_outputs_evaluating), not at the end of run_pipeline: the pipeline gets the
+    // recording without its truth.
+    std::optional<Trajectory> groundtruth;
+    std::vector<ReferenceDistance> reference;
+    groundtruth.swap(rec.groundtruth);
+    reference.swap(rec.reference);
     RunResult r;
     try {
       r = run_pipeline(rec, config, cli::progress_options("wearmap run"));
@@ -119,6 +126,8 @@ cli::Runner setup(CLI::App& sub) {
       std::fprintf(stderr, "wearmap: interrupted before the first sweep: nothing written to %s\n", o->out.c_str());
       return 130;
     }
+    rec.groundtruth.swap(groundtruth);
+    rec.reference.swap(reference);
     if (cli::stderr_is_tty()) std::fprintf(stderr, "\n");
     // A walk where no sweep could be registered has no map: an error, not an empty "successful" run.
     if (r.stats.registered == 0 && !r.interrupted)
@@ -137,7 +146,7 @@ cli::Runner setup(CLI::App& sub) {
     warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
     for (size_t i = 0; i < warnings.size() && i < 20; ++i) std::fprintf(stderr, "wearmap: warning: %s\n", warnings[i].c_str());
     if (warnings.size() > 20) std::fprintf(stderr, "wearmap: warning: %zu more warnings in summary.json\n", warnings.size() - 20);
-    write_run_outputs(r, o->out);
+    write_run_outputs_evaluating(r, rec, o->out);
     const RunStats& s = r.stats;
     std::printf("%zu sweeps (%zu flagged, %zu skipped) in %.2f s (%.1fx real time), avg RMSE %.4f m, map %zu points\n",
                 s.sweeps, s.flagged, s.skipped, s.wall_s, s.realtime_factor, s.avg_rmse_m, s.map_points);

@@ -1,10 +1,11 @@
 #include "wearmap/core/atomic_file.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
-#include <sstream>
 
 #include "wearmap/core/error.hpp"
 
@@ -46,12 +47,31 @@ void write_file_atomic(const fs::path& path, const std::string& content) {
 std::string read_file(const fs::path& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) throw Error(path.string(), "is a directory, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string(), std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw Error(path.string(), "read failed");
-  return ss.str();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(path.string(), std::string("cannot open: ") + std::strerror(errno));
+  // One buffer of the file's size, filled by read() (a stringstream grew and copied it several
+  // times over: page faults, expensive on this project's VM, for the 2.7 MB imu.csv of a 65 s walk);
+  // whatever is not a regular file (a pipe) or grows meanwhile is read on until EOF.
+  struct stat st {};
+  std::string out;
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) out.resize(static_cast<size_t>(st.st_size) + 1);
+  if (out.empty()) out.resize(65536);
+  size_t n = 0;
+  for (;;) {
+    if (n == out.size()) out.resize(2 * out.size());
+    const ssize_t r = ::read(fd, out.data() + n, out.size() - n);
+    if (r == 0) break;
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      ::close(fd);
+      throw Error(path.string(), std::string("read failed: ") + std::strerror(err));
+    }
+    n += static_cast<size_t>(r);
+  }
+  ::close(fd);
+  out.resize(n);
+  return out;
 }
 
 }  // namespace wearmap

@@ -12,14 +12,14 @@ struct Pca {
   Eigen::Vector3d eigenvalues;  // ascending
 };
 
-Pca pca(const std::vector<Eigen::Vector3d>& pts, const std::vector<char>& use, size_t n) {
+Pca pca(const Eigen::Vector3d* pts, size_t count, const std::vector<char>& use, size_t n) {
   // Two passes (centroid, then centred covariance) so world coordinates of 1e6 m lose nothing.
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < pts.size(); ++i)
+  for (size_t i = 0; i < count; ++i)
     if (use[i]) c += pts[i];
   c /= static_cast<double>(n);
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (size_t i = 0; i < pts.size(); ++i)
+  for (size_t i = 0; i < count; ++i)
     if (use[i]) C += (pts[i] - c) * (pts[i] - c).transpose();
   C /= static_cast<double>(n);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
@@ -28,23 +28,25 @@ Pca pca(const std::vector<Eigen::Vector3d>& pts, const std::vector<char>& use, s
 
 }  // namespace
 
-PlaneFit fit_plane(const std::vector<Eigen::Vector3d>& points) {
+PlaneFit fit_plane(const std::vector<Eigen::Vector3d>& points) { return fit_plane(points.data(), points.size()); }
+
+PlaneFit fit_plane(const Eigen::Vector3d* points, size_t count) {
   PlaneFit f;
-  std::vector<char> use(points.size(), 0);
+  std::vector<char> use(count, 0);
   size_t n = 0;
-  for (size_t i = 0; i < points.size(); ++i)
+  for (size_t i = 0; i < count; ++i)
     if (points[i].allFinite()) use[i] = 1, ++n;
   f.points = n;
   if (n < 3) return f;
 
-  Pca p = pca(points, use, n);
+  Pca p = pca(points, count, use, n);
   constexpr int kMaxRounds = 10;
   for (int round = 0; round < kMaxRounds; ++round) {
     const double sigma = std::sqrt(std::max(p.eigenvalues[0], 0.0));  // RMS point-to-plane distance
-    std::vector<char> keep(points.size(), 0);
+    std::vector<char> keep(count, 0);
     size_t m = 0;
     bool changed = false;
-    for (size_t i = 0; i < points.size(); ++i) {
+    for (size_t i = 0; i < count; ++i) {
       if (!points[i].allFinite()) continue;
       // Every round re-tests all points against the current plane, so a point dropped by a bad
       // early plane can come back.
@@ -55,7 +57,7 @@ PlaneFit fit_plane(const std::vector<Eigen::Vector3d>& points) {
     if (!changed || m < 3) break;
     use.swap(keep);
     n = m;
-    p = pca(points, use, n);
+    p = pca(points, count, use, n);
   }
   f.points = n;
   f.centroid = p.centroid;

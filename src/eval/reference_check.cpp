@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace wearmap {
 namespace {
@@ -18,18 +19,23 @@ double margin_along_normal(const PlaneFit& f, const Box& box) {
 std::vector<Eigen::Vector3d> points_in(const PointCloud& cloud, const Box& box) {
   std::vector<Eigen::Vector3d> out;
   for (const auto& p : cloud.xyz)
-    if ((p.array() >= box.min.array()).all() && (p.array() <= box.max.array()).all()) out.push_back(p);
+    if (in_box(p, box)) out.push_back(p);
   return out;
 }
 
 }  // namespace
 
 ReferenceCheck check_reference_distance(const PointCloud& map_world, const ReferenceDistance& ref) {
+  return check_reference_distance(points_in(map_world, ref.between[0]), points_in(map_world, ref.between[1]), ref);
+}
+
+ReferenceCheck check_reference_distance(std::span<const Eigen::Vector3d> points_a, std::span<const Eigen::Vector3d> points_b,
+                                        const ReferenceDistance& ref) {
   ReferenceCheck c;
   c.name = ref.name;
   c.reference_m = ref.value_m;
-  c.a = fit_plane(points_in(map_world, ref.between[0]));
-  c.b = fit_plane(points_in(map_world, ref.between[1]));
+  c.a = fit_plane(points_a.data(), points_a.size());
+  c.b = fit_plane(points_b.data(), points_b.size());
   const char* side[2] = {"first", "second"};
   const PlaneFit* fits[2] = {&c.a, &c.b};
   for (int k = 0; k < 2; ++k) {
@@ -63,11 +69,16 @@ ReferenceCheck check_reference_distance(const PointCloud& map_world, const Refer
 }
 
 ReferenceSummary check_reference(const PointCloud& map_world, const std::vector<ReferenceDistance>& refs) {
+  std::vector<ReferenceCheck> checks;
+  for (const auto& ref : refs) checks.push_back(check_reference_distance(map_world, ref));
+  return summarize_reference(std::move(checks));
+}
+
+ReferenceSummary summarize_reference(std::vector<ReferenceCheck> checks) {
   ReferenceSummary s;
+  s.checks = std::move(checks);
   double sum2 = 0.0;
-  for (const auto& ref : refs) {
-    s.checks.push_back(check_reference_distance(map_world, ref));
-    const ReferenceCheck& c = s.checks.back();
+  for (const ReferenceCheck& c : s.checks) {
     if (!c.ok) continue;
     ++s.ok_count;
     sum2 += c.error_m * c.error_m;

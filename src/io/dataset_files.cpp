@@ -44,36 +44,64 @@ std::string fmt(double v) {
 
 }  // namespace
 
+namespace {
+// The next line of text at pos (without its '\n'), as std::getline gives it; false at the end.
+bool next_line(std::string_view text, size_t& pos, std::string_view& line) {
+  if (pos >= text.size()) return false;
+  const size_t nl = text.find('\n', pos);
+  const size_t end = nl == std::string_view::npos ? text.size() : nl;
+  line = text.substr(pos, end - pos);
+  pos = end + 1;
+  return true;
+}
+}  // namespace
+
 std::vector<ImuSample> read_imu_csv(const fs::path& path) {
   const std::string file = path.string();
-  std::istringstream in(read_file(path));
-  std::string line;
-  if (!std::getline(in, line)) throw Error(file, "empty IMU file (expected header 't,qw,qx,qy,qz[,wx,wy,wz,ax,ay,az]')");
+  const std::string text = read_file(path);
+  size_t pos = 0;
+  std::string_view line;
+  if (!next_line(text, pos, line)) throw Error(file, "empty IMU file (expected header 't,qw,qx,qy,qz[,wx,wy,wz,ax,ay,az]')");
   const auto header = split_fields(line);
   const std::vector<std::string> base{"t", "qw", "qx", "qy", "qz"}, rates{"wx", "wy", "wz", "ax", "ay", "az"};
   bool ok = header.size() == 5 || header.size() == 11;
   for (size_t i = 0; ok && i < header.size(); ++i) ok = header[i] == (i < 5 ? base[i] : rates[i - 5]);
-  if (!ok) throw Error(file + ":1", "bad IMU header '" + line + "' (expected 't,qw,qx,qy,qz[,wx,wy,wz,ax,ay,az]')");
+  if (!ok) throw Error(file + ":1", "bad IMU header '" + std::string(line) + "' (expected 't,qw,qx,qy,qz[,wx,wy,wz,ax,ay,az]')");
   const bool has_rates = header.size() == 11;
   std::vector<ImuSample> out;
+  out.reserve(static_cast<size_t>(std::count(text.begin(), text.end(), '\n')));
   size_t lineno = 1;
-  while (std::getline(in, line)) {
+  // Per line: no allocation (the fields are views into the text, the "file:line" of an error is
+  // made only when it is thrown): 13k lines of a 65 s walk took 50 ms with a string per line.
+  std::string_view f[11];
+  while (next_line(text, pos, line)) {
     ++lineno;
     if (line.empty() || line == "\r" || line[0] == '#') continue;
-    const std::string where = file + ":" + std::to_string(lineno);
-    const auto f = split_fields(line);
-    if (f.size() != header.size())
-      throw Error(where, "expected " + std::to_string(header.size()) + " columns, found " + std::to_string(f.size()));
+    const auto where = [&] { return file + ":" + std::to_string(lineno); };
+    size_t nf = 0;
+    for (size_t start = 0;;) {
+      const size_t comma = line.find(',', start);
+      std::string_view v = line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+      while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
+      while (!v.empty() && (v.back() == ' ' || v.back() == '\t' || v.back() == '\r')) v.remove_suffix(1);
+      if (nf < 11) f[nf] = v;
+      ++nf;
+      if (comma == std::string_view::npos) break;
+      start = comma + 1;
+    }
+    if (nf != header.size())
+      throw Error(where(), "expected " + std::to_string(header.size()) + " columns, found " + std::to_string(nf));
     double v[11];
-    for (size_t i = 0; i < f.size(); ++i) {
-      v[i] = parse_number(f[i], where);
-      if (!std::isfinite(v[i])) throw Error(where, "non-finite value in column '" + std::string(header[i]) + "'");
+    for (size_t i = 0; i < nf; ++i) {
+      auto [p, ec] = std::from_chars(f[i].data(), f[i].data() + f[i].size(), v[i]);
+      if (ec != std::errc() || p != f[i].data() + f[i].size()) throw Error(where(), "not a number: '" + std::string(f[i]) + "'");
+      if (!std::isfinite(v[i])) throw Error(where(), "non-finite value in column '" + std::string(header[i]) + "'");
     }
     ImuSample s;
     s.t = v[0];
     Eigen::Quaterniond q(v[1], v[2], v[3], v[4]);
     const double n = q.norm();
-    if (n < 0.5 || n > 1.5) throw Error(where, "orientation quaternion is not unit length (|q| = " + fmt(n) + ")");
+    if (n < 0.5 || n > 1.5) throw Error(where(), "orientation quaternion is not unit length (|q| = " + fmt(n) + ")");
     s.q_ground_imu = q.normalized();
     if (has_rates) {
       s.has_rates = true;
@@ -81,7 +109,7 @@ std::vector<ImuSample> read_imu_csv(const fs::path& path) {
       s.accel = {v[8], v[9], v[10]};
     }
     if (!out.empty() && !(s.t > out.back().t))
-      throw Error(where, "IMU timestamps must increase (" + fmt(s.t) + " after " + fmt(out.back().t) + ")");
+      throw Error(where(), "IMU timestamps must increase (" + fmt(s.t) + " after " + fmt(out.back().t) + ")");
     out.push_back(s);
   }
   if (out.empty()) throw Error(file, "IMU file has a header but no samples");

@@ -69,10 +69,11 @@ void write_las(const std::string& path, const PointCloud& cloud, const WriteOpti
   std::ostream& os = file.stream();
   std::string out(header, '\0');
   os.write(out.data(), static_cast<std::streamsize>(header));  // placeholder, rewritten at the end
-  std::vector<uint8_t> chunk(std::min(n, kChunkPoints) * rec);
+  // Zeroed once: every chunk writes the same fields of its records, the unused ones (classification,
+  // ...) stay 0 (was a fill of the whole chunk per chunk: 160 MB of stores for the 65 s walk's map).
+  std::vector<uint8_t> chunk(std::min(n, kChunkPoints) * rec, uint8_t{0});
   for (size_t c0 = 0; c0 < n; c0 += kChunkPoints) {
     const size_t c1 = std::min(n, c0 + kChunkPoints);
-    std::fill(chunk.begin(), chunk.end(), uint8_t{0});  // unused fields (classification, ...) are 0
     for (size_t i = c0; i < c1; ++i) {
       uint8_t* r = chunk.data() + (i - c0) * rec;
       for (int k = 0; k < 3; ++k) {

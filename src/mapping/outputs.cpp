@@ -1,11 +1,15 @@
 #include "wearmap/mapping/outputs.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
-#include <future>
+#include <exception>
+#include <functional>
 #include <iomanip>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <system_error>
+#include <thread>
 #include <vector>
 
 #include "wearmap/core/atomic_file.hpp"
@@ -130,23 +134,62 @@ std::string summary_json(const RunResult& r) {
   return j.dump(2) + "\n";
 }
 
-void write_run_outputs(const RunResult& r, const fs::path& out) {
-  write_tum(out / "trajectory.tum", r.trajectory);
-  // The map files and the report (its rendered views) only read the result: with num_threads >= 2
-  // the map files are written on their own threads while the report renders here.
-  const bool concurrent = r.config.num_threads >= 2;
-  std::vector<std::future<void>> maps;
+namespace {
+
+// Runs each task once on at most `threads` threads (the caller's among them), taken in list order
+// as threads come free; when all have ended, rethrows the error of the first failed task.
+void run_tasks(const std::vector<std::function<void()>>& tasks, int threads) {
+  std::vector<std::exception_ptr> errors(tasks.size());
+  std::atomic<size_t> next{0};
+  const auto work = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < tasks.size();) {
+      try {
+        tasks[i]();
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  const size_t n = std::clamp<size_t>(static_cast<size_t>(std::max(threads, 1)), 1, std::max<size_t>(tasks.size(), 1));
+  std::vector<std::thread> helpers;
+  for (size_t j = 1; j < n; ++j) helpers.emplace_back(work);
+  work();
+  for (auto& h : helpers) h.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+// The files only read the result (evaluate, when set, fills result.evaluation: only report.html
+// and summary.json show it, and they are written after all tasks). The tasks run on num_threads
+// threads, the longest first as far as known (65 s walk, thread CPU: top view 0.17 s, side view
+// 0.12 s, evaluation 0.12 s, map.las 0.11 s, map.ply 0.06 s, the text files < 0.01 s).
+void write_outputs(const RunResult& r, const fs::path& out, const std::function<void()>& evaluate) {
+  std::vector<std::function<void()>> maps;
   std::stringstream ss(r.config.map_formats);
   std::string fmt;
-  while (std::getline(ss, fmt, ',')) {
-    const fs::path path = out / ("map." + fmt);
-    if (concurrent) maps.push_back(std::async(std::launch::async, [&r, path] { write_cloud_atomic(path, r.map); }));
-    else write_cloud_atomic(path, r.map);
-  }
-  write_file_atomic(out / "frames.csv", frames_csv(r));
-  write_run_report(r, out);
-  for (auto& m : maps) m.get();  // rethrows a writer's error
+  while (std::getline(ss, fmt, ','))
+    maps.push_back([&r, path = out / ("map." + fmt)] {
+      write_cloud_atomic(path, r.map);
+    });
+  std::vector<std::function<void()>> tasks = run_report_view_tasks(r, out);
+  if (evaluate) tasks.push_back(evaluate);
+  tasks.insert(tasks.end(), maps.begin(), maps.end());
+  tasks.push_back([&r, &out] {
+    write_tum(out / "trajectory.tum", r.trajectory);
+    write_file_atomic(out / "frames.csv", frames_csv(r));
+  });
+  run_tasks(tasks, r.config.num_threads);
+  write_run_report_html(r, out);
   write_file_atomic(out / "summary.json", summary_json(r));  // last: its presence marks a complete run
+}
+
+}  // namespace
+
+void write_run_outputs(const RunResult& r, const fs::path& out) { write_outputs(r, out, {}); }
+
+void write_run_outputs_evaluating(RunResult& r, const Recording& rec, const fs::path& out) {
+  // One task among the writers: its own threads would oversubscribe the num_threads.
+  write_outputs(r, out, [&r, &rec] { evaluate_run_threads(r, rec, 1); });
 }
 
 }  // namespace wearmap

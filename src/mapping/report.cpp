@@ -2,8 +2,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <future>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "wearmap/mapping/outputs.hpp"
 #include "wearmap/report/html.hpp"
@@ -16,9 +18,48 @@ namespace {
 
 constexpr double kFloorPlanCutAboveTrajectoryM = 1.0;
 
+// Floor-plan cut (like the paper's figures): indoors a plain top view shows only the ceiling.
+double floor_plan_cut_z(const RunResult& r) {
+  double z_traj = 0.0;
+  for (const auto& p : r.trajectory.poses()) z_traj += p.T.translation().z();
+  if (!r.trajectory.empty()) z_traj /= double(r.trajectory.size());
+  return z_traj + kFloorPlanCutAboveTrajectoryM;
+}
+
 }  // namespace
 
+std::vector<std::function<void()>> run_report_view_tasks(const RunResult& r, const fs::path& out) {
+  if (r.map.empty()) return {};
+  const double z_cut = floor_plan_cut_z(r);
+  auto top = [&r, out, z_cut] {
+    RenderOptions o;
+    o.view = View::Top;
+    o.trajectory = &r.trajectory;
+    // The cut is drawn in place (no copy of the points below it); nothing below: the whole map.
+    if (std::any_of(r.map.xyz.begin(), r.map.xyz.end(), [z_cut](const Eigen::Vector3d& p) { return p.z() <= z_cut; }))
+      o.max_z = z_cut;
+    render_png(out / "map_top.png", r.map, o);
+  };
+  auto side = [&r, out] {
+    RenderOptions o;
+    o.view = View::Side;
+    render_png(out / "map_side.png", r.map, o);
+  };
+  return {top, side};
+}
+
 void write_run_report(const RunResult& r, const fs::path& out) {
+  // The two views are independent: the top view renders on its own thread when num_threads >= 2.
+  std::vector<std::function<void()>> views = run_report_view_tasks(r, out);
+  if (!views.empty()) {
+    std::future<void> top = std::async(r.config.num_threads >= 2 ? std::launch::async : std::launch::deferred, views[0]);
+    views[1]();
+    top.get();
+  }
+  write_run_report_html(r, out);
+}
+
+void write_run_report_html(const RunResult& r, const fs::path& out) {
   const RunStats& s = r.stats;
   HtmlReport h("wearmap run: " + r.input);  // the title is the page's only h1
   h.paragraph("Input: " + r.input + " (" + r.input_kind + "). Mode " + r.config.mode + ", registration " +
@@ -55,25 +96,7 @@ void write_run_report(const RunResult& r, const fs::path& out) {
   h.line_chart("RMSE per sweep", "sweep", "RMSE (m)", {rmse, prev});
 
   if (!r.map.empty()) {
-    // Floor-plan cut (like the paper's figures): indoors a plain top view shows only the ceiling.
-    double z_traj = 0.0;
-    for (const auto& p : r.trajectory.poses()) z_traj += p.T.translation().z();
-    if (!r.trajectory.empty()) z_traj /= double(r.trajectory.size());
-    const double z_cut = z_traj + kFloorPlanCutAboveTrajectoryM;
-    // The two views are independent: the top view renders on its own thread when num_threads >= 2.
-    std::future<void> top_view = std::async(r.config.num_threads >= 2 ? std::launch::async : std::launch::deferred, [&] {
-      RenderOptions top;
-      top.view = View::Top;
-      top.trajectory = &r.trajectory;
-      // The cut is drawn in place (no copy of the points below it); nothing below: the whole map.
-      if (std::any_of(r.map.xyz.begin(), r.map.xyz.end(), [z_cut](const Eigen::Vector3d& p) { return p.z() <= z_cut; }))
-        top.max_z = z_cut;
-      render_png(out / "map_top.png", r.map, top);
-    });
-    RenderOptions side;
-    side.view = View::Side;
-    render_png(out / "map_side.png", r.map, side);
-    top_view.get();
+    const double z_cut = floor_plan_cut_z(r);
     h.heading("Map");
     h.image("map_top.png", "Top view (height colours) with the trajectory: floor-plan cut, only points up to " +
                                format_fixed(kFloorPlanCutAboveTrajectoryM, 1) + " m above the mean trajectory height (z <= " +

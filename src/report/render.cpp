@@ -7,6 +7,10 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <tuple>
+#include <vector>
+
+#include <sys/mman.h>
 
 #include "raster.hpp"
 #include "wearmap/core/atomic_file.hpp"
@@ -41,17 +45,6 @@ double colour_value(const PointCloud& c, ColorBy by, size_t i) {
   return 0.0;
 }
 
-// Calls f(value) for the finite values of the points drawn (z <= max_z).
-template <class F>
-void for_each_colour_value(const PointCloud& c, ColorBy by, double max_z, F&& f) {
-  const bool cut = max_z < std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < c.size(); ++i) {
-    if (cut && !(c.xyz[i].z() <= max_z)) continue;
-    const double x = colour_value(c, by, i);
-    if (std::isfinite(x)) f(x);
-  }
-}
-
 // An order-preserving image of a finite double in the integers (IEEE bits, sign folded): its top
 // bits are a histogram bin monotone in the value (+0 and -0 share a bin).
 uint64_t sortable_bits(double x) {
@@ -61,44 +54,54 @@ uint64_t sortable_bits(double x) {
   return b >> 63 ? ~b : b | (uint64_t{1} << 63);
 }
 
-// 1st and 99th percentile of the finite values of the points drawn: a few stray points must not
-// flatten the colours. Exactly the values nth_element gives on a copy of all of them, without the
-// copy (a double per point of a map of millions, and its page faults): a histogram over the top 16
-// bits of sortable_bits (sign, exponent, 4 mantissa bits: 16 bins an octave) tells the bins of the
-// two ranks, and only those bins' values are copied and selected in (the sorted order is bin by bin).
-std::pair<double, double> robust_range(const PointCloud& c, ColorBy by, double max_z) {
+void check_colour_attribute(const PointCloud& c, ColorBy by) {
   if (by == ColorBy::Sweep && !c.has_sweep()) throw usage_error("render", "colour by sweep, but the cloud has no sweep attribute");
   if (by == ColorBy::Intensity && !c.has_intensity())
     throw usage_error("render", "colour by intensity, but the cloud has no intensity");
-  constexpr int kShift = 48;
-  std::vector<uint32_t> hist(size_t{1} << (64 - kShift), 0);
-  size_t count = 0;
-  for_each_colour_value(c, by, max_z, [&](double x) {
-    ++hist[sortable_bits(x) >> kShift];
-    ++count;
-  });
-  if (count == 0) return {0.0, 1.0};
+}
+
+// The colour range is the 1st and 99th percentile of the finite colour values of the points in the
+// cut (z <= max_z): a few stray points must not flatten the colours. Exactly the values
+// nth_element gives on a copy of all of them, without the copy (a double per point of a map of
+// millions, and its page faults): a histogram over the top 16 bits of sortable_bits (sign,
+// exponent, 4 mantissa bits: 16 bins an octave) tells the bins of the two ranks, and only those
+// bins' values are collected and selected in (the sorted order is bin by bin).
+constexpr int kBinShift = 48;
+struct RankBins {
+  uint64_t lo_bin = 0, hi_bin = 0;  // the bins of the two ranks
+  size_t lo_rank = 0, hi_rank = 0;  // their ranks within the bins
+  std::vector<double> lo_values, hi_values;
+};
+RankBins rank_bins(const std::vector<uint32_t>& hist, size_t count) {
+  RankBins b;
   const size_t n = count - 1;
   const size_t ilo = static_cast<size_t>(std::floor(0.01 * double(n))), ihi = static_cast<size_t>(std::ceil(0.99 * double(n)));
-  // The bin of rank r and the rank of r within it.
-  const auto locate = [&hist](size_t r) {
-    size_t b = 0;
-    while (r >= hist[b]) r -= hist[b++];
-    return std::pair<uint64_t, size_t>(b, r);
+  const auto locate = [&hist](size_t r) {  // the bin of rank r and the rank of r within it
+    size_t k = 0;
+    while (r >= hist[k]) r -= hist[k++];
+    return std::pair<uint64_t, size_t>(k, r);
   };
-  const auto [blo, rlo] = locate(ilo);
-  const auto [bhi, rhi] = locate(ihi);
-  std::vector<double> vlo, vhi;
-  vlo.reserve(hist[blo]);
-  vhi.reserve(hist[bhi]);
-  for_each_colour_value(c, by, max_z, [&](double x) {
-    const uint64_t k = sortable_bits(x) >> kShift;
-    if (k == blo) vlo.push_back(x);
-    if (k == bhi) vhi.push_back(x);
-  });
-  std::nth_element(vlo.begin(), vlo.begin() + long(rlo), vlo.end());
-  std::nth_element(vhi.begin(), vhi.begin() + long(rhi), vhi.end());
-  return {vlo[rlo], vhi[rhi]};
+  std::tie(b.lo_bin, b.lo_rank) = locate(ilo);
+  std::tie(b.hi_bin, b.hi_rank) = locate(ihi);
+  b.lo_values.reserve(hist[b.lo_bin]);
+  b.hi_values.reserve(hist[b.hi_bin]);
+  return b;
+}
+
+// The nearest point of a pixel so far (top view: highest z; side view: smallest y, as -y) and the
+// colour value of that point: one 16-byte slot, so a point's update touches one cache line.
+struct DepthCell {
+  double depth;
+  double value;
+};
+
+// Asks for transparent huge pages on the 2 MB pages inside [p, p + bytes) of untouched memory
+// (the depth buffer of a 1600 x 1200 view is 30 MB: 7k page faults of 4 KB otherwise).
+void advise_huge_pages(const void* p, size_t bytes) {
+  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+  const uintptr_t a = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t b = (reinterpret_cast<uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);  // a hint: ignored where THP is off
 }
 
 double nice_length(double max_m) {  // the largest 1/2/5 x 10^k not above max_m
@@ -140,16 +143,25 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   if (o.max_size_px < 100) throw usage_error("render", "max_size_px must be >= 100, got " + std::to_string(o.max_size_px));
   if (!(o.pixel_m >= 0.0)) throw usage_error("render", "pixel_m must be >= 0");
   cloud.check_consistent();
+  check_colour_attribute(cloud, o.color);  // before anything is allocated
   const bool top = o.view == View::Top;
   auto uv = [top](const Eigen::Vector3d& p) { return Eigen::Vector2d(p.x(), top ? p.y() : p.z()); };
-  // The colour range first: it throws for a missing colour attribute before anything is allocated.
-  const std::pair<double, double> range = robust_range(cloud, o.color, o.max_z);
   const bool cut = o.max_z < std::numeric_limits<double>::infinity();
-  const auto drawn = [cut, &o](const Eigen::Vector3d& p) { return p.allFinite() && (!cut || p.z() <= o.max_z); };
+  const auto in_cut = [cut, &o](const Eigen::Vector3d& p) { return !cut || p.z() <= o.max_z; };
+  const size_t n = cloud.size();
 
+  // Pass 1 over the points: the histogram of the colour values (points in the cut) and the bounds
+  // of the points drawn (finite, in the cut).
+  std::vector<uint32_t> hist(size_t{1} << (64 - kBinShift), 0);
+  size_t count = 0;
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (const auto& p : cloud.xyz)
-    if (drawn(p)) lo = lo.cwiseMin(uv(p)), hi = hi.cwiseMax(uv(p));
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& p = cloud.xyz[i];
+    if (!in_cut(p)) continue;
+    const double x = colour_value(cloud, o.color, i);
+    if (std::isfinite(x)) ++hist[sortable_bits(x) >> kBinShift], ++count;
+    if (p.allFinite()) lo = lo.cwiseMin(uv(p)), hi = hi.cwiseMax(uv(p));
+  }
   if (top && o.trajectory)
     for (const auto& s : o.trajectory->poses()) lo = lo.cwiseMin(uv(s.T.translation())), hi = hi.cwiseMax(uv(s.T.translation()));
   if (!lo.allFinite()) lo.setZero(), hi.setOnes();  // nothing to draw: an empty frame
@@ -168,30 +180,64 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   info.width = std::max(cols + 2 * m, 200);  // room for the scale bar
   info.height = rows + 2 * m + kRenderLegendPx;
   info.u_min = lo.x(), info.v_min = lo.y();
-  std::tie(info.value_lo, info.value_hi) = range;
+
+  // Pass 2: the depth buffer (a point wins its pixel when strictly nearer: the first of equals
+  // stays) and the values of the two rank bins. In blocks: the block's pixels are computed and
+  // their cells prefetched first (the cells are hit at random, a cache miss each).
+  const double kEmpty = -std::numeric_limits<double>::infinity();
+  std::vector<DepthCell> cells;
+  cells.reserve(size_t(cols) * size_t(rows));
+  advise_huge_pages(cells.data(), cells.capacity() * sizeof(DepthCell));
+  cells.assign(size_t(cols) * size_t(rows), DepthCell{kEmpty, 0.0});
+  RankBins bins = count ? rank_bins(hist, count) : RankBins{};
+  constexpr size_t kBlock = 32;
+  size_t pix[kBlock];
+  double dep[kBlock], val[kBlock];
+  for (size_t b = 0; b < n; b += kBlock) {
+    const size_t e = std::min(n, b + kBlock);
+    size_t used = 0;
+    for (size_t i = b; i < e; ++i) {
+      const Eigen::Vector3d& p = cloud.xyz[i];
+      if (!in_cut(p)) continue;
+      const double x = colour_value(cloud, o.color, i);
+      if (count && std::isfinite(x)) {
+        const uint64_t k = sortable_bits(x) >> kBinShift;
+        if (k == bins.lo_bin) bins.lo_values.push_back(x);
+        if (k == bins.hi_bin) bins.hi_values.push_back(x);
+      }
+      if (!p.allFinite()) continue;
+      const Eigen::Vector2d q = uv(p);
+      const int c = std::min(cols - 1, int((q.x() - lo.x()) / info.pixel_m));
+      const int r = rows - 1 - std::min(rows - 1, int((q.y() - lo.y()) / info.pixel_m));
+      pix[used] = size_t(r) * size_t(cols) + size_t(c);
+      dep[used] = top ? p.z() : -p.y();
+      val[used] = x;
+      __builtin_prefetch(&cells[pix[used]], 1);
+      ++used;
+    }
+    for (size_t j = 0; j < used; ++j) {
+      DepthCell& cell = cells[pix[j]];
+      if (dep[j] > cell.depth) cell = {dep[j], val[j]};
+    }
+  }
+  if (count) {
+    std::nth_element(bins.lo_values.begin(), bins.lo_values.begin() + long(bins.lo_rank), bins.lo_values.end());
+    std::nth_element(bins.hi_values.begin(), bins.hi_values.begin() + long(bins.hi_rank), bins.hi_values.end());
+    info.value_lo = bins.lo_values[bins.lo_rank];
+    info.value_hi = bins.hi_values[bins.hi_rank];
+  } else {
+    info.value_lo = 0.0, info.value_hi = 1.0;
+  }
 
   const Rgb bg = o.dark_background ? Rgb{18, 18, 22} : Rgb{255, 255, 255};
   const Rgb ink = o.dark_background ? Rgb{235, 235, 235} : Rgb{20, 20, 20};
   Raster img(info.width, info.height, bg);
-  // Depth buffer: top view keeps the highest z, side view the point nearest the viewer (smallest y).
-  std::vector<double> depth(size_t(cols) * size_t(rows), -std::numeric_limits<double>::infinity());
-  std::vector<size_t> winner(depth.size(), SIZE_MAX);
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    const Eigen::Vector3d& p = cloud.xyz[i];
-    if (!drawn(p)) continue;
-    const Eigen::Vector2d q = uv(p);
-    const int c = std::min(cols - 1, int((q.x() - lo.x()) / info.pixel_m));
-    const int r = rows - 1 - std::min(rows - 1, int((q.y() - lo.y()) / info.pixel_m));
-    const double d = top ? p.z() : -p.y();
-    const size_t k = size_t(r) * size_t(cols) + size_t(c);
-    if (d > depth[k]) depth[k] = d, winner[k] = i;
-  }
   const double span = info.value_hi > info.value_lo ? info.value_hi - info.value_lo : 1.0;
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
-      const size_t i = winner[size_t(r) * size_t(cols) + size_t(c)];
-      if (i == SIZE_MAX) continue;
-      img.set(m + c, m + r, turbo_rgb((colour_value(cloud, o.color, i) - info.value_lo) / span));
+      const DepthCell& cell = cells[size_t(r) * size_t(cols) + size_t(c)];
+      if (cell.depth == kEmpty) continue;  // a drawn point's depth is finite
+      img.set(m + c, m + r, turbo_rgb((cell.value - info.value_lo) / span));
       ++info.points_drawn;
     }
   if (top && o.trajectory && !o.trajectory->empty()) {

@@ -1,6 +1,7 @@
 #pragma once
 // Absolute accuracy (the paper's Table 5): fit a plane to the map points inside each of the two
 // boxes of a reference distance and compare the plane-to-plane distance with the reference value.
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@ struct PlaneFit {
 };
 // Robust fit: PCA, then a few rounds dropping points beyond 3 sigma.
 PlaneFit fit_plane(const std::vector<Eigen::Vector3d>& points);
+PlaneFit fit_plane(const Eigen::Vector3d* points, size_t count);  // the same on count points from points
 
 struct ReferenceCheck {
   std::string name;
@@ -36,6 +38,13 @@ constexpr double kMaxPlaneAngleDeg = 5.0;
 constexpr double kMinEdgeMarginSigmas = 2.0;
 // One reference distance (check_reference runs this for each).
 ReferenceCheck check_reference_distance(const PointCloud& map_world, const ReferenceDistance& ref);
+// The same from the points of its two boxes (each in the map's order, as in_box selects them).
+ReferenceCheck check_reference_distance(std::span<const Eigen::Vector3d> points_a, std::span<const Eigen::Vector3d> points_b,
+                                        const ReferenceDistance& ref);
+// The containment test of a point in a reference box (faces included).
+inline bool in_box(const Eigen::Vector3d& p, const Box& box) {
+  return (p.array() >= box.min.array()).all() && (p.array() <= box.max.array()).all();
+}
 
 struct ReferenceSummary {
   std::vector<ReferenceCheck> checks;
@@ -44,5 +53,7 @@ struct ReferenceSummary {
   size_t ok_count = 0;
 };
 ReferenceSummary check_reference(const PointCloud& map_world, const std::vector<ReferenceDistance>& refs);
+// The summary (RMSE, max, count over the ok checks) of checks done one by one, in their order.
+ReferenceSummary summarize_reference(std::vector<ReferenceCheck> checks);
 
 }  // namespace wearmap
