@@ -12,13 +12,12 @@
 
 #include <filesystem>
 
+#include "sim_walk.hpp"
 #include "../src/mapping/nn_grid.hpp"
 #include "../src/preprocess/voxel_sort.hpp"
 #include "wearmap/io/recording.hpp"
 #include "wearmap/mapping/sweep_prep.hpp"
 #include "wearmap/preprocess/filters.hpp"
-#include "wearmap/sim/simulator.hpp"
-#include "wearmap/sim/site.hpp"
 
 namespace fs = std::filesystem;
 using namespace wearmap;
@@ -31,14 +30,7 @@ constexpr size_t kSweeps = 60;
 const std::vector<std::vector<Eigen::Vector3d>>& sweeps() {
   static std::vector<std::vector<Eigen::Vector3d>> out;
   if (!out.empty()) return out;
-  const fs::path dir = fs::temp_directory_path() / "wearmap_bench_walk_10";
-  if (!fs::exists(dir / "rig.yaml")) {
-    sim::SimConfig c;
-    c.duration_s = 10;
-    c.seed = 1;
-    sim::simulate_dataset(sim::builtin_site("university-floor"), c, dir, true);
-  }
-  Recording rec = open_recording(dir);
+  Recording rec = open_recording(bench::simulated_walk(10));
   const SweepPrepSettings prep;
   Sweep s;
   for (size_t k = 0; k < kSweeps && rec.lidars[0]->next(s); ++k) {

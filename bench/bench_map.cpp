@@ -7,12 +7,11 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "sim_walk.hpp"
 #include "../src/mapping/voxel_hash.hpp"
 #include "wearmap/io/recording.hpp"
 #include "wearmap/mapping/sweep_prep.hpp"
 #include "wearmap/mapping/voxel_map.hpp"
-#include "wearmap/sim/simulator.hpp"
-#include "wearmap/sim/site.hpp"
 
 namespace fs = std::filesystem;
 using namespace wearmap;
@@ -30,14 +29,7 @@ struct WorldSweep {
 const std::vector<WorldSweep>& world_sweeps(double seconds) {
   static std::vector<WorldSweep> sweeps;
   if (!sweeps.empty()) return sweeps;
-  const fs::path dir = fs::temp_directory_path() / "wearmap_bench_walk_65";
-  if (!fs::exists(dir / "rig.yaml")) {
-    sim::SimConfig c;
-    c.duration_s = 65;
-    c.seed = 1;
-    sim::simulate_dataset(sim::builtin_site("university-floor"), c, dir, true);
-  }
-  Recording rec = open_recording(dir);
+  Recording rec = open_recording(bench::simulated_walk(65));
   const SweepPrepSettings prep;
   double t0 = 0.0;
   for (size_t l = 0; l < rec.lidars.size(); ++l) {

@@ -23,6 +23,7 @@
 #include <optional>
 #include <unordered_map>
 
+#include "sim_walk.hpp"
 #include "../src/mapping/nn_grid.hpp"
 #include "wearmap/eval/cloud_metrics.hpp"
 #include "wearmap/io/recording.hpp"
@@ -33,24 +34,13 @@
 #include "wearmap/preprocess/deskew.hpp"
 #include "wearmap/preprocess/filters.hpp"
 #include "wearmap/preprocess/kdtree.hpp"
-#include "wearmap/sim/simulator.hpp"
-#include "wearmap/sim/site.hpp"
 
 namespace fs = std::filesystem;
 using namespace wearmap;
 
 namespace {
 
-fs::path dataset(int seconds) {
-  const fs::path dir = fs::temp_directory_path() / ("wearmap_bench_walk_" + std::to_string(seconds));
-  if (!fs::exists(dir / "rig.yaml")) {
-    sim::SimConfig c;
-    c.duration_s = seconds;
-    c.seed = 1;
-    sim::simulate_dataset(sim::builtin_site("university-floor"), c, dir, true);
-  }
-  return dir;
-}
+fs::path dataset(int seconds) { return bench::simulated_walk(seconds); }
 
 struct WorldSweep {
   std::vector<Eigen::Vector3d> xyz;
