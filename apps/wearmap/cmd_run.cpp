@@ -110,15 +110,12 @@ cli::Runner setup(CLI::App& sub) {
     Recording rec = open_recording(o->input, cli::recording_options(*o));
     cli::install_sigint();
     // The whole-run evaluation (ATE / RPE, the reference check) runs beside the map writers
-    // (write_run_outputs_evaluating), not at the end of run_pipeline: the pipeline gets the
-    // recording without its truth.
-    std::optional<Trajectory> groundtruth;
-    std::vector<ReferenceDistance> reference;
-    groundtruth.swap(rec.groundtruth);
-    reference.swap(rec.reference);
+    // (write_run_outputs_evaluating), not at the end of run_pipeline.
+    RunOptions options = cli::progress_options("wearmap run");
+    options.evaluate = false;
     RunResult r;
     try {
-      r = run_pipeline(rec, config, cli::progress_options("wearmap run"));
+      r = run_pipeline(rec, config, options);
     } catch (const wearmap::Error&) {
       if (!cli::g_stop) throw;
       // Interrupted before the first sweep was done: there is nothing consistent to write.
@@ -126,8 +123,6 @@ cli::Runner setup(CLI::App& sub) {
       std::fprintf(stderr, "wearmap: interrupted before the first sweep: nothing written to %s\n", o->out.c_str());
       return 130;
     }
-    rec.groundtruth.swap(groundtruth);
-    rec.reference.swap(reference);
     if (cli::stderr_is_tty()) std::fprintf(stderr, "\n");
     // A walk where no sweep could be registered has no map: an error, not an empty "successful" run.
     if (r.stats.registered == 0 && !r.interrupted)

@@ -92,10 +92,12 @@ std::vector<CompareRow> run_compare(const std::function<Recording()>& open, cons
     c.mode = cs.mode;
     c.imu = cs.imu ? "on" : "off";
     Recording rec = rows.empty() ? std::move(probe) : open();
-    RunResult r = run_pipeline(rec, c, options);
+    RunOptions case_options = options;
+    case_options.evaluate = false;  // evaluated beside the writers
+    RunResult r = run_pipeline(rec, c, case_options);
     const fs::path dir = out / cs.name;
     prepare_output_dir(dir, true);
-    write_run_outputs(r, dir);
+    write_run_outputs_evaluating(r, rec, dir);
     CompareRow row{cs, r.stats, r.evaluation, {}, r.interrupted};
     for (const auto& f : r.frames) row.rmse.push_back(f.rmse_prev_m);
     rows.push_back(std::move(row));

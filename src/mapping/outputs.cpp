@@ -163,7 +163,9 @@ void run_tasks(const std::vector<std::function<void()>>& tasks, int threads) {
 // and summary.json show it, and they are written after all tasks). The tasks run on num_threads
 // threads, the longest first as far as known (65 s walk, thread CPU: top view 0.17 s, side view
 // 0.12 s, evaluation 0.12 s, map.las 0.11 s, map.ply 0.06 s, the text files < 0.01 s).
-void write_outputs(const RunResult& r, const fs::path& out, const std::function<void()>& evaluate) {
+// finish (when set) runs after the tasks, before report.html and summary.json.
+void write_outputs(const RunResult& r, const fs::path& out, const std::function<void()>& evaluate,
+                   const std::function<void()>& finish = {}) {
   std::vector<std::function<void()>> maps;
   std::stringstream ss(r.config.map_formats);
   std::string fmt;
@@ -179,6 +181,7 @@ void write_outputs(const RunResult& r, const fs::path& out, const std::function<
     write_file_atomic(out / "frames.csv", frames_csv(r));
   });
   run_tasks(tasks, r.config.num_threads);
+  if (finish) finish();
   write_run_report_html(r, out);
   write_file_atomic(out / "summary.json", summary_json(r));  // last: its presence marks a complete run
 }
@@ -189,7 +192,10 @@ void write_run_outputs(const RunResult& r, const fs::path& out) { write_outputs(
 
 void write_run_outputs_evaluating(RunResult& r, const Recording& rec, const fs::path& out) {
   // One task among the writers: its own threads would oversubscribe the num_threads.
-  write_outputs(r, out, [&r, &rec] { evaluate_run_threads(r, rec, 1); });
+  // The peak memory again once the evaluation (beside the writers, after run_pipeline read it) is done.
+  write_outputs(
+      r, out, [&r, &rec] { evaluate_run_threads(r, rec, 1); },
+      [&r] { r.stats.peak_rss_mb = std::max(r.stats.peak_rss_mb, process_peak_rss_mb()); });
 }
 
 }  // namespace wearmap

@@ -38,12 +38,6 @@ double thread_cpu_s() {
 // Names the calling thread (shown by top -H, perf, gdb): "wearmap-read" etc.
 void name_thread(const char* name) { pthread_setname_np(pthread_self(), name); }
 
-double peak_rss_mb() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_maxrss / 1024.0;  // Linux: kilobytes
-}
-
 // rig.initial_pose is T_world_body at the first sweep's START, but poses are stamped mid-sweep and
 // the first sweep (not deskewed: no motion known yet) anchors the map as if taken at its middle.
 // The frame the run was estimated in is therefore off by the body's motion over the first half
@@ -94,6 +88,12 @@ void summarize(RunResult& r) {
 }
 
 }  // namespace
+
+double process_peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;  // Linux: kilobytes
+}
 
 RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOptions& options) {
   validate(config_in);
@@ -306,8 +306,8 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   if (r.stats.fallback)
     r.warnings.push_back(std::to_string(r.stats.fallback) + " sweeps used the IMU + motion-model pose (not mapped)");
   summarize(r);
-  evaluate_run(r, rec);
-  r.stats.peak_rss_mb = peak_rss_mb();
+  if (options.evaluate) evaluate_run(r, rec);
+  r.stats.peak_rss_mb = process_peak_rss_mb();
   return r;
 }
 

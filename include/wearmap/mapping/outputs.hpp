@@ -18,8 +18,8 @@ std::string summary_json(const RunResult& result);
 void write_run_outputs(const RunResult& result, const std::filesystem::path& out);
 // write_run_outputs with the whole-run evaluation: evaluate_run(result, recording) runs as one of the
 // writers' tasks (it fills result.evaluation, which only report.html and summary.json show, both
-// written after it). For a result of run_pipeline on the recording without its truth (groundtruth
-// and reference set aside, so that run_pipeline did not evaluate; `wearmap run` does this).
+// written after it). For a result of run_pipeline with RunOptions::evaluate = false (`wearmap run`
+// and `wearmap compare` do this).
 void write_run_outputs_evaluating(RunResult& result, const Recording& recording, const std::filesystem::path& out);
 void write_run_report(const RunResult& result, const std::filesystem::path& out);  // report.html + PNGs
 // The parts of write_run_report: the two map views (map_top.png, map_side.png) as independent

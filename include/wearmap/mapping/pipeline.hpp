@@ -80,11 +80,18 @@ struct RunResult {
 struct RunOptions {
   const std::atomic<bool>* stop = nullptr;                         // set by SIGINT: stop after this sweep
   std::function<void(size_t done, size_t total)> progress;         // total 0 = unknown
+  // false: result.evaluation is left empty, for the caller to run evaluate_run beside the writers
+  // (write_run_outputs_evaluating).
+  bool evaluate = true;
 };
 
 RunResult run_pipeline(Recording& recording, const RunConfig& config, const RunOptions& options = {});
 
-// Fills result.evaluation from the recording's ground truth / reference (done by run_pipeline).
+// The process's peak resident memory so far (MiB).
+double process_peak_rss_mb();
+
+// Fills result.evaluation from the recording's ground truth / reference (done by run_pipeline unless
+// options.evaluate is false).
 void evaluate_run(RunResult& result, const Recording& recording);
 
 }  // namespace wearmap
