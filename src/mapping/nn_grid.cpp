@@ -72,22 +72,13 @@ void NnGrid::clear() {
 void NnGrid::assign(const std::vector<Eigen::Vector3d>& points) {
   clear();
   if (dedup_) return add(points);
-  const auto cell_key_of = [this](uint32_t s) { return cells_[s].key; };
   // (1) The cell of each point (runs of points share one: the slot is known without a lookup).
   cell_of_.resize(points.size());
   uint64_t last_key = 0;
   uint32_t last_slot = SlotTable::kNone;
   for (size_t i = 0; i < points.size(); ++i) {
     const uint64_t ck = key_of_point(cells_keys_, points[i]);
-    if (last_slot == SlotTable::kNone || ck != last_key) {
-      bool inserted = false;
-      last_slot = cells_index_.find_or_insert(ck, static_cast<uint32_t>(used_), cell_key_of, &inserted);
-      if (inserted) {
-        if (used_ == cells_.size()) cells_.emplace_back();
-        cells_[used_++].key = ck;
-      }
-      last_key = ck;
-    }
+    if (last_slot == SlotTable::kNone || ck != last_key) last_slot = cell_slot(ck), last_key = ck;
     cell_of_[i] = last_slot;
     ++cells_[last_slot].n;
   }
@@ -111,6 +102,17 @@ void NnGrid::assign(const std::vector<Eigen::Vector3d>& points) {
   bulk_ = true;
 }
 
+uint32_t NnGrid::cell_slot(uint64_t ck) {
+  bool inserted = false;
+  const uint32_t slot = cells_index_.find_or_insert(
+      ck, static_cast<uint32_t>(used_), [this](uint32_t s) { return cells_[s].key; }, &inserted);
+  if (inserted) {
+    if (used_ == cells_.size()) cells_.emplace_back();
+    cells_[used_++].key = ck;
+  }
+  return slot;
+}
+
 void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
   if (bulk_) {  // a grid built by assign() grows as add() would have built it: its cells get their own blocks
     for (size_t c = 0; c < used_; ++c) {
@@ -120,7 +122,6 @@ void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
     }
     bulk_ = false;
   }
-  const auto cell_key_of = [this](uint32_t s) { return cells_[s].key; };
   // The points come sorted by voxel (the evaluation's downsample order): runs of them share a cell,
   // whose slot is then known without a hash lookup.
   uint64_t last_key = 0;
@@ -147,15 +148,7 @@ void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
       }
       const uint64_t ck = key_of_point(cells_keys_, p);
       uint32_t slot = last_slot;
-      if (slot == SlotTable::kNone || ck != last_key) {
-        bool inserted = false;
-        slot = cells_index_.find_or_insert(ck, static_cast<uint32_t>(used_), cell_key_of, &inserted);
-        if (inserted) {
-          if (used_ == cells_.size()) cells_.emplace_back();
-          cells_[used_++].key = ck;
-        }
-        last_key = ck, last_slot = slot;
-      }
+      if (slot == SlotTable::kNone || ck != last_key) slot = cell_slot(ck), last_key = ck, last_slot = slot;
       Cell& cell = cells_[slot];
       const Eigen::Vector3f v = (p - *cells_keys_.origin).cast<float>();
       if (cell.n % 4 == 0) cell.blocks.resize(cell.blocks.size() + kBlock, kFar);
