@@ -72,7 +72,8 @@ struct RunConfig {
   // Run control.
   int max_sweeps = 0;                  // 0 = all
   int num_threads = 2;                 // >= 2: reading, evaluation and map merging run on their own threads
-                                       // beside the registration (same results as 1); 1: all serial
+                                       // beside the (then serial) registration, the outputs on N threads
+                                       // (same results as 1); 1: all serial
 };
 
 // Reads a YAML config over `base`. Throws wearmap::Error naming the file, line and key.
