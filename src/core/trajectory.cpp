@@ -27,21 +27,18 @@ bool Trajectory::covers(double t) const {
   return !poses_.empty() && t >= poses_.front().t && t <= poses_.back().t;
 }
 
+size_t Trajectory::segment(double t) const {
+  const auto it = std::upper_bound(poses_.begin(), poses_.end(), t,
+                                   [](double v, const StampedPose& p) { return v < p.t; });
+  return std::clamp<size_t>(static_cast<size_t>(it - poses_.begin()), 1, poses_.size() - 1);
+}
+
 Eigen::Isometry3d Trajectory::at(double t, bool extrapolate) const {
   if (poses_.empty()) throw Error("", "pose requested from an empty trajectory");
   if (poses_.size() == 1) return poses_.front().T;
-  auto it = std::upper_bound(poses_.begin(), poses_.end(), t,
-                             [](double v, const StampedPose& p) { return v < p.t; });
-  size_t i1;
-  if (it == poses_.begin()) {
-    if (!extrapolate) return poses_.front().T;
-    i1 = 1;
-  } else if (it == poses_.end()) {
-    if (!extrapolate && t > poses_.back().t) return poses_.back().T;
-    i1 = poses_.size() - 1;
-  } else {
-    i1 = static_cast<size_t>(it - poses_.begin());
-  }
+  if (!extrapolate && t < poses_.front().t) return poses_.front().T;
+  if (!extrapolate && t > poses_.back().t) return poses_.back().T;
+  const size_t i1 = segment(t);
   const StampedPose& a = poses_[i1 - 1];
   const StampedPose& b = poses_[i1];
   const double s = (t - a.t) / (b.t - a.t);

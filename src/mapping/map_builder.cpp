@@ -11,9 +11,7 @@ ImuAidedPoses::ImuAidedPoses(const Trajectory& trajectory, const ImuTrack& imu) 
 Eigen::Isometry3d ImuAidedPoses::operator()(double t) {
   const auto& poses = traj_.poses();
   if (poses.size() < 2 || !imu_.covers(t)) return traj_.at(t, true);
-  const auto it =
-      std::upper_bound(poses.begin(), poses.end(), t, [](double v, const StampedPose& p) { return v < p.t; });
-  const size_t i1 = std::clamp<size_t>(static_cast<size_t>(it - poses.begin()), 1, poses.size() - 1);
+  const size_t i1 = traj_.segment(t);
   const StampedPose &a = poses[i1 - 1], &b = poses[i1];
   if (i1 != interval_) {  // the interval's ends, once per interval (a sweep spans one to three)
     interval_ = i1;

@@ -28,6 +28,9 @@ class Trajectory {
   // nearest end is extrapolated with the velocity of the first/last segment when extrapolate is
   // true, else clamped.
   Eigen::Isometry3d at(double t, bool extrapolate = false) const;
+  // The samples at() interpolates t between: poses i - 1 and i, i in [1, size() - 1] (the first or
+  // last pair outside the covered span). Requires size() >= 2.
+  size_t segment(double t) const;
   bool covers(double t) const;
 
  private:
