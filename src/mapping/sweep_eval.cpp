@@ -7,16 +7,23 @@
 
 namespace wearmap {
 namespace {
-// 0.35 m cells: at the 5 cm eval voxel a cell holds up to ~50 surface points; most queries end in
-// the query's cell or open one to three neighbours. The cell size changes no result (the search is
-// exact), only its cost: evaluation instructions of 30 sweeps (callgrind, session 5) at 0.15 / 0.25
-// / 0.35 / 0.5 / 0.7 m: 507 / 424 / 398 / 405 / 438 M.
-constexpr double kCellM = 0.35;
+// Cell sizes of the two grids. The size changes no result (the search is exact; frames.csv
+// identical at every size tried), only its cost.
+// The map (dense: every 5 cm voxel of the surfaces seen, a cell holds up to ~60 points): 0.35 m,
+// most queries end in the query's cell or open one to three neighbours; evaluation instructions of
+// 30 sweeps (callgrind, session 5) at 0.15 / 0.25 / 0.35 / 0.5 / 0.7 m: 507 / 424 / 398 / 405 / 438 M.
+// The previous sweep (sparse: one sweep's rings, ~14 points per 0.35 m cell, nearest distances
+// ~15 cm rms): 1 m. With 0.35 m cells a query opened ~3 cells and often went beyond ring 1, and
+// the data-dependent branches of that search mispredicted: 10 s walk, callgrind of the whole
+// evaluation, 0.35 -> 1 m: mispredicted conditional branches 8.94 M -> 5.81 M, L1 read misses
+// 11.7 M -> 10.7 M, instructions 1600 -> 1537 M (session 7).
+constexpr double kMapCellM = 0.35;
+constexpr double kPrevCellM = 1.0;
 }  // namespace
 
 SweepEvaluator::SweepEvaluator(const RunConfig& c, int num_threads)
-    : config_(c), threads_(num_threads), to_map_(c.mode == "scan-to-map"), map_(kCellM, c.eval_voxel_m),
-      prev_(kCellM) {}
+    : config_(c), threads_(num_threads), to_map_(c.mode == "scan-to-map"), map_(kMapCellM, c.eval_voxel_m),
+      prev_(kPrevCellM) {}
 
 void SweepEvaluator::evaluate(const OdometryFrame& f, FrameRecord& rec) {
   std::vector<Eigen::Vector3d>& aligned = aligned_;
