@@ -1,6 +1,7 @@
 #include "wearmap/mapping/voxel_map.hpp"
 
 #include <cmath>
+#include <iterator>
 #include <optional>
 #include <type_traits>
 #include <unordered_map>
@@ -17,27 +18,32 @@ struct Mix {  // for the NearPointMap's std::unordered_maps
   size_t operator()(uint64_t k) const { return static_cast<size_t>(detail::mix64(k)); }
 };
 
-// One voxel of the output map, 40 bytes. Array of structs on purpose: points land in random voxels,
-// and one record per voxel is one cache line touched per point (a struct of arrays would touch five).
-// The centroid is accumulated as float offsets from the voxel centre: |offset| <= voxel/2 (1 cm at
-// 2 cm), so float's 24-bit mantissa keeps it to well below a micrometre even over thousands of points.
+// One voxel of the output map, 32 bytes: half a cache line, never two (the chunks are 2 MB-aligned).
+// Array of structs on purpose: points land in random voxels, and one record per voxel is one cache
+// line touched per point (a struct of arrays would touch five). The centroid is accumulated as float
+// offsets from the voxel centre: |offset| <= voxel/2 (1 cm at 2 cm), so float's 24-bit mantissa keeps
+// it to well below a micrometre even over thousands of points.
+// The key is not stored: hash = mix64(key) is, split between the table entry's fingerprint (its top
+// 32 bits) and hash_lo here, and mix64 is a bijection (detail::unmix64). The first sweep is not
+// stored either: records are appended in insertion order, so it is the sweep of the add() whose range
+// of new slots holds the record (Impl::sweep_starts). (Session 6's 40-byte record held both: 2.4
+// cache lines per distinct voxel, 209 MB of fresh memory on the 65 s walk.)
 struct Acc {
-  uint64_t key = 0;
+  uint32_t hash_lo = 0;
+  uint32_t count = 0;
   double time_sum = 0.0;
   float offset_sum[3] = {0.0f, 0.0f, 0.0f};
   float intensity_sum = 0.0f;
-  uint32_t count = 0;
-  uint32_t sweep = 0;
 };
-static_assert(sizeof(Acc) == 40 && std::is_trivially_copyable_v<Acc>);
+static_assert(sizeof(Acc) == 32 && std::is_trivially_copyable_v<Acc>);
 
 }  // namespace
 
 // Records in 8 MB chunks (huge pages, zero-filled: a zero record is an empty voxel): no copy of the
 // whole map when it grows, at most one chunk of slack. A chunk must be >= 4 MB to be mmap'ed
-// (ZeroedBuffer): at 4 MB / 40 * 40 = 4 MB - 24 bytes the chunks were calloc'ed from the map
-// thread's arena, got no huge pages and were not given back while take_cloud() filled the cloud
-// (the 65 s walk's peak: 497 -> 434 MiB with 8 MB chunks, same output).
+// (ZeroedBuffer): with 40-byte records at 4 MB / 40 * 40 = 4 MB - 24 bytes the chunks were calloc'ed
+// from the map thread's arena, got no huge pages and were not given back while take_cloud() filled
+// the cloud (the 65 s walk's peak: 497 -> 434 MiB with 8 MB chunks, same output).
 constexpr uint32_t kChunk = (uint32_t{8} << 20) / sizeof(Acc);
 static_assert(size_t{kChunk} * sizeof(Acc) >= (size_t{4} << 20), "chunks must take ZeroedBuffer's mmap path");
 
@@ -47,7 +53,10 @@ struct CentroidVoxelMap::Impl {
   std::vector<detail::ZeroedBuffer> chunks;
   size_t count = 0;
   bool has_intensity = false;
-  std::vector<uint64_t> keys, hashes;  // per point of the batch being added
+  std::vector<uint64_t> hashes;  // per point of the batch being added: the hash of its voxel key,
+  std::vector<float> offsets;    // its offset from the voxel centre (x, y, z)
+  // (first slot, sweep) of each add() that appended records with a new sweep index, in slot order.
+  std::vector<std::pair<uint32_t, uint32_t>> sweep_starts;
 
   Acc& acc(uint32_t slot) { return static_cast<Acc*>(chunks[slot / kChunk].data())[slot % kChunk]; }
   const Acc& acc(uint32_t slot) const { return static_cast<const Acc*>(chunks[slot / kChunk].data())[slot % kChunk]; }
@@ -55,11 +64,13 @@ struct CentroidVoxelMap::Impl {
     if (count % kChunk == 0) chunks.emplace_back(size_t{kChunk} * sizeof(Acc));
     return acc(static_cast<uint32_t>(count++));
   }
-  // Both cache lines of a record that straddles two (a 40-byte record does at half the positions).
-  void prefetch_record(uint32_t slot) const {
-    const char* p = reinterpret_cast<const char*>(&acc(slot));
-    __builtin_prefetch(p);
-    __builtin_prefetch(p + sizeof(Acc) - 1);
+  void prefetch_record(uint32_t slot) const { __builtin_prefetch(&acc(slot)); }
+  // The fingerprint (top 32 bits of the key's hash) of every slot, from the table.
+  std::vector<uint32_t> fingerprints() const {
+    std::vector<uint32_t> fp(count);
+    detail::advise_huge_pages(fp.data(), fp.size() * sizeof(uint32_t));
+    index.for_each([&fp](uint32_t f, uint32_t slot) { fp[slot] = f; });
+    return fp;
   }
 };
 
@@ -79,50 +90,60 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
   if (!m.packer.origin) m.packer.origin = points[0];
   const Eigen::Vector3d origin = *m.packer.origin;
   const double inv = m.packer.inv, voxel = 1.0 / inv;
-  const auto key_of = [&m](uint32_t slot) { return m.acc(slot).key; };
-  m.keys.resize(n);
+  // Per point, in one sequential pass: the hash of its voxel key and its offset from the voxel
+  // centre (as float, the type it is summed in), so the memory-bound loop below does little else.
   m.hashes.resize(n);
+  m.offsets.resize(3 * n);
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d q = (points[i] - origin) * inv;
-    m.keys[i] = KeyPacker::pack(floor_i64(q.x()), floor_i64(q.y()), floor_i64(q.z()));
-    m.hashes[i] = detail::mix64(m.keys[i]);
-  }
-  m.index.reserve(m.index.size() + n);
-  // Software pipeline over the points: the table entry of point i + kAhead is prefetched, the record
-  // of point i + kAhead / 2 (found from its now cached entry) too, then point i is accumulated.
-  // (Skipping the probe of a point whose voxel an earlier point of the batch just had, through a
-  // small cache of recent keys, was tried: 23% fewer probes, not faster: those lines were in cache.)
-  constexpr size_t kAhead = 16;
-  for (size_t i = 0; i < std::min(n, kAhead); ++i) m.index.prefetch(m.hashes[i]);
-  uint64_t last_key = ~0ULL;  // consecutive points of a scan line often share a voxel
-  uint32_t last_slot = 0;
-  for (size_t i = 0; i < n; ++i) {
-    if (i + kAhead < n) m.index.prefetch(m.hashes[i + kAhead]);
-    if (i + kAhead / 2 < n) {
-      const uint32_t s = m.index.peek(m.hashes[i + kAhead / 2]);
-      if (s != detail::MapTable::kNone && s < m.count) m.prefetch_record(s);
-    }
-    const uint64_t k = m.keys[i];
-    uint32_t slot = last_slot;
-    if (k != last_key) {
-      bool inserted = false;
-      slot = m.index.find_or_insert(k, m.hashes[i], static_cast<uint32_t>(m.count), key_of, &inserted);
-      if (inserted) {
-        Acc& a = m.append();
-        a.key = k;
-        a.sweep = sweep;
-      }
-      last_key = k;
-      last_slot = slot;
-    }
-    Acc& a = m.acc(slot);
+    const uint64_t k = KeyPacker::pack(floor_i64(q.x()), floor_i64(q.y()), floor_i64(q.z()));
+    m.hashes[i] = detail::mix64(k);
     // point - voxel centre, from the integer voxel coordinates of the key
     const Eigen::Vector3d off = (points[i] - origin) - (KeyPacker::unpack(k).array() + 0.5).matrix() * voxel;
-    a.offset_sum[0] += static_cast<float>(off.x());
-    a.offset_sum[1] += static_cast<float>(off.y());
-    a.offset_sum[2] += static_cast<float>(off.z());
+    m.offsets[3 * i] = static_cast<float>(off.x());
+    m.offsets[3 * i + 1] = static_cast<float>(off.y());
+    m.offsets[3 * i + 2] = static_cast<float>(off.z());
+  }
+  m.index.reserve(m.index.size() + n);
+  if (m.sweep_starts.empty() || m.sweep_starts.back().second != sweep)
+    m.sweep_starts.emplace_back(static_cast<uint32_t>(m.count), sweep);
+  // The table confirms a fingerprint match (top 32 bits of the hash) with the record's low 32 bits.
+  const auto hash_lo_of = [&m](uint32_t slot) { return uint64_t{m.acc(slot).hash_lo}; };
+  // Software pipeline over the points: the table entry of point i + kAhead is prefetched; the entry
+  // of point i + kPeek (cached by now) is peeked at for the slot of the point's voxel, whose record is
+  // prefetched; point i then needs no table probe when its record confirms that slot (most points:
+  // an existing voxel at or near its home), else it probes (a new voxel, or a voxel inserted by one of
+  // the points just before). (Skipping the probe of a point whose voxel an earlier point of the batch
+  // just had, through a small cache of recent keys, was tried in session 5: 23% fewer probes, not
+  // faster: those lines were in cache. The points sorted by hash, one probe per distinct voxel in table
+  // order: 1.4x slower in bench_map, session 7: the per-point data read out of order.)
+  constexpr size_t kAhead = 16, kPeek = kAhead / 2;
+  constexpr uint32_t kNone = detail::MapTable::kNone;
+  uint32_t candidate[kAhead];
+  std::fill(std::begin(candidate), std::end(candidate), kNone);
+  for (size_t i = 0; i < std::min(n, kAhead); ++i) m.index.prefetch(m.hashes[i]);
+  const bool with_intensity = !intensity.empty();
+  for (size_t i = 0; i < n; ++i) {
+    if (i + kAhead < n) m.index.prefetch(m.hashes[i + kAhead]);
+    if (i + kPeek < n) {
+      const uint32_t s = m.index.peek(m.hashes[i + kPeek]);
+      candidate[(i + kPeek) % kAhead] = s;
+      if (s < m.count) m.prefetch_record(s);  // (kNone is not)
+    }
+    const uint64_t h = m.hashes[i];
+    const uint32_t lo = static_cast<uint32_t>(h);
+    uint32_t slot = candidate[i % kAhead];
+    if (slot == kNone || m.acc(slot).hash_lo != lo) {
+      bool inserted = false;
+      slot = m.index.find_or_insert(lo, h, static_cast<uint32_t>(m.count), hash_lo_of, &inserted);
+      if (inserted) m.append().hash_lo = lo;
+    }
+    Acc& a = m.acc(slot);
+    a.offset_sum[0] += m.offsets[3 * i];
+    a.offset_sum[1] += m.offsets[3 * i + 1];
+    a.offset_sum[2] += m.offsets[3 * i + 2];
     a.time_sum += time_s[i];
-    if (!intensity.empty()) a.intensity_sum += intensity[i];
+    if (with_intensity) a.intensity_sum += intensity[i];
     ++a.count;
   }
 }
@@ -134,17 +155,34 @@ size_t CentroidVoxelMap::memory_bytes() const {
 }
 
 namespace {
-void fill_points(const Acc* accs, size_t n, size_t first, const KeyPacker& packer, bool intensity, PointCloud& out) {
-  for (size_t j = 0; j < n; ++j) {
-    const Acc& a = accs[j];
-    const size_t i = first + j;
-    const double inv = 1.0 / a.count;
-    out.xyz[i] = packer.centre(a.key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * inv;
-    out.time[i] = a.time_sum * inv;
-    out.sweep[i] = a.sweep;
-    if (intensity) out.intensity[i] = static_cast<float>(a.intensity_sum * inv);
+// The records [first, first + n) of one chunk as points at out[first...]: the key from the hash
+// (fingerprint | hash_lo), the first sweep from the add() ranges (sweep_starts, walked along).
+class PointFiller {
+ public:
+  PointFiller(const KeyPacker& packer, const std::vector<uint32_t>& fingerprints,
+              const std::vector<std::pair<uint32_t, uint32_t>>& sweep_starts, bool intensity)
+      : packer_(packer), fp_(fingerprints), starts_(sweep_starts), intensity_(intensity) {}
+  template <class Put>
+  void fill(const Acc* accs, size_t n, size_t first, const Put& put) {
+    for (size_t j = 0; j < n; ++j) {
+      const Acc& a = accs[j];
+      const size_t slot = first + j;
+      while (next_ < starts_.size() && starts_[next_].first <= slot) sweep_ = starts_[next_++].second;
+      const uint64_t key = detail::unmix64((uint64_t{fp_[slot]} << 32) | a.hash_lo);
+      const double inv = 1.0 / a.count;
+      put(packer_.centre(key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * inv,
+          a.time_sum * inv, sweep_, intensity_ ? static_cast<float>(a.intensity_sum * inv) : 0.0f);
+    }
   }
-}
+
+ private:
+  const KeyPacker& packer_;
+  const std::vector<uint32_t>& fp_;
+  const std::vector<std::pair<uint32_t, uint32_t>>& starts_;
+  bool intensity_;
+  size_t next_ = 0;
+  uint32_t sweep_ = 0;
+};
 
 PointCloud sized_cloud(size_t n, bool intensity) {
   PointCloud out;
@@ -159,10 +197,19 @@ PointCloud sized_cloud(size_t n, bool intensity) {
 PointCloud CentroidVoxelMap::cloud() const {
   const Impl& m = *impl_;
   PointCloud out = sized_cloud(m.count, m.has_intensity);
+  const std::vector<uint32_t> fp = m.fingerprints();
+  PointFiller filler(m.packer, fp, m.sweep_starts, m.has_intensity);
+  size_t i = 0;
   for (size_t c = 0; c < m.chunks.size(); ++c) {
     const size_t first = c * kChunk;
-    fill_points(static_cast<const Acc*>(m.chunks[c].data()), std::min<size_t>(kChunk, m.count - first), first,
-                m.packer, m.has_intensity, out);
+    filler.fill(static_cast<const Acc*>(m.chunks[c].data()), std::min<size_t>(kChunk, m.count - first), first,
+                [&](const Eigen::Vector3d& p, double t, uint32_t sweep, float intensity) {
+                  out.xyz[i] = p;
+                  out.time[i] = t;
+                  out.sweep[i] = sweep;
+                  if (m.has_intensity) out.intensity[i] = intensity;
+                  ++i;
+                });
   }
   return out;
 }
@@ -170,6 +217,11 @@ PointCloud CentroidVoxelMap::cloud() const {
 PointCloud CentroidVoxelMap::take_cloud() {
   Impl& m = *impl_;
   PointCloud out;
+  // The keys need the table's fingerprints: taken first, then the table is freed.
+  const std::vector<uint32_t> fp = m.fingerprints();
+  m.index = detail::MapTable();
+  m.hashes = {};  // (not `hashes = offsets = {}`: a copy-assignment from an empty vector keeps the capacity)
+  m.offsets = {};
   // Reserved, not resized: the cloud's pages are committed as it is filled, while the converted
   // chunks are freed, so the map and the cloud are never both whole (the peak is about the larger).
   out.xyz.reserve(m.count);
@@ -180,20 +232,16 @@ PointCloud CentroidVoxelMap::take_cloud() {
   detail::advise_huge_pages(out.time.data(), out.time.capacity() * sizeof(double));
   detail::advise_huge_pages(out.sweep.data(), out.sweep.capacity() * sizeof(uint32_t));
   detail::advise_huge_pages(out.intensity.data(), out.intensity.capacity() * sizeof(float));
-  m.index = detail::MapTable();
-  m.keys = {};  // (not `keys = hashes = {}`: a copy-assignment from an empty vector keeps the capacity)
-  m.hashes = {};
+  PointFiller filler(m.packer, fp, m.sweep_starts, m.has_intensity);
   for (size_t c = 0; c < m.chunks.size(); ++c) {
-    const Acc* accs = static_cast<const Acc*>(m.chunks[c].data());
-    const size_t n = std::min<size_t>(kChunk, m.count - c * kChunk);
-    for (size_t j = 0; j < n; ++j) {
-      const Acc& a = accs[j];
-      const double inv = 1.0 / a.count;
-      out.xyz.push_back(m.packer.centre(a.key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * inv);
-      out.time.push_back(a.time_sum * inv);
-      out.sweep.push_back(a.sweep);
-      if (m.has_intensity) out.intensity.push_back(static_cast<float>(a.intensity_sum * inv));
-    }
+    const size_t first = c * kChunk;
+    filler.fill(static_cast<const Acc*>(m.chunks[c].data()), std::min<size_t>(kChunk, m.count - first), first,
+                [&](const Eigen::Vector3d& p, double t, uint32_t sweep, float intensity) {
+                  out.xyz.push_back(p);
+                  out.time.push_back(t);
+                  out.sweep.push_back(sweep);
+                  if (m.has_intensity) out.intensity.push_back(intensity);
+                });
     m.chunks[c] = detail::ZeroedBuffer();
   }
   const double inv_voxel = m.packer.inv;

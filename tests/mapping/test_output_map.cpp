@@ -9,6 +9,7 @@
 #include <map>
 #include <random>
 
+#include "../../src/mapping/map_table.hpp"
 #include "wearmap/mapping/voxel_map.hpp"
 
 using namespace wearmap;
@@ -130,3 +131,26 @@ TEST(OutputMap, BitIdenticalToPerVoxelAccumulationInPointOrder) { expect_bit_ide
 // Dense batches: most voxels get several points of the same batch, not next to each other (the map
 // groups a batch's points by voxel before merging them: the sums must keep point order).
 TEST(OutputMap, BitIdenticalWithManyPointsPerVoxelInABatch) { expect_bit_identical(walk(2, 8, 150000)); }
+
+// The first sweep of a voxel is not stored per voxel (it follows from the add() that appended it):
+// sweep indices that go back and forth (a second LiDAR's sweeps merged late), and batches that add no
+// new voxel (the same points again) between them.
+TEST(OutputMap, FirstSweepWithSweepIndicesOutOfOrder) {
+  std::vector<Batch> batches = walk(3, 30, 20000);
+  const uint32_t pattern[] = {7, 3, 3, 9, 2, 9, 0, 5};
+  for (size_t k = 0; k < batches.size(); ++k) batches[k].sweep = pattern[k % 8] + static_cast<uint32_t>(k / 8) * 10;
+  for (size_t k : {4u, 11u, 20u}) {
+    Batch again = batches[k - 1];
+    again.sweep = 1000 + static_cast<uint32_t>(k);
+    batches.insert(batches.begin() + static_cast<std::ptrdiff_t>(k), again);
+  }
+  expect_bit_identical(batches);
+}
+
+// The map keeps a voxel's key as its hash (mix64), split between its table and its record.
+TEST(OutputMap, HashOfTheKeyIsInvertible) {
+  std::mt19937_64 rng(5);
+  std::vector<uint64_t> keys = {0, 1, ~uint64_t{0}, uint64_t{1} << 63, 0x7FFFFFFFFFFFFFFFULL};
+  for (int i = 0; i < 100000; ++i) keys.push_back(rng());
+  for (uint64_t k : keys) ASSERT_EQ(detail::unmix64(detail::mix64(k)), k) << k;
+}
