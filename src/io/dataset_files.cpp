@@ -123,7 +123,7 @@ void write_imu_csv(const fs::path& path, const std::vector<ImuSample>& samples) 
     const auto& q = m.q_ground_imu;
     s += fmt(m.t) + "," + fmt(q.w()) + "," + fmt(q.x()) + "," + fmt(q.y()) + "," + fmt(q.z());
     if (rates)
-      for (double v : {m.gyro.x(), m.gyro.y(), m.gyro.z(), m.accel.x(), m.accel.y(), m.accel.z()}) s += "," + fmt(v);
+      for (double v : {m.gyro.x(), m.gyro.y(), m.gyro.z(), m.accel.x(), m.accel.y(), m.accel.z()}) (s += ',') += fmt(v);
     s += "\n";
   }
   write_file_atomic(path, s);

@@ -21,9 +21,9 @@ void write_pcd(const std::string& path, const PointCloud& cloud, const WriteOpti
   std::string out = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";
   for (const auto& c : cols) out += " " + c.name;
   out += "\nSIZE";
-  for (const auto& c : cols) out += " " + std::to_string(size_of(c.type));
+  for (const auto& c : cols) (out += ' ') += std::to_string(size_of(c.type));
   out += "\nTYPE";
-  for (const auto& c : cols) out += " " + pcd_type_name(c.type).substr(0, 1);
+  for (const auto& c : cols) (out += ' ') += pcd_type_name(c.type).substr(0, 1);
   out += "\nCOUNT";
   for (size_t k = 0; k < cols.size(); ++k) out += " 1";
   out += "\nWIDTH " + std::to_string(n) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) +

@@ -134,7 +134,10 @@ void validate(const RunConfig& c) {
     for (const char* o : ok)
       if (v == o) return;
     std::string list;
-    for (const char* o : ok) list += (list.empty() ? "" : "|") + std::string(o);
+    for (const char* o : ok) {
+      if (!list.empty()) list += '|';
+      list += o;
+    }
     throw usage_error(key, "'" + v + "' is not one of " + list);
   };
   auto positive = [](const std::string& key, double v) {

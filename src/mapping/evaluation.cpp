@@ -96,7 +96,7 @@ BoxPoints reference_box_points(const PointCloud& map, const std::vector<Referenc
     if (!all.contains(p)) return;
     const size_t c = size_t(cell(p.y(), lo.y(), inv_y, ny)) * size_t(nx) + size_t(cell(p.x(), lo.x(), inv_x, nx));
     bool moved = false;
-    Eigen::Vector3d q;
+    Eigen::Vector3d q = Eigen::Vector3d::Zero();  // set before use (moved); zeroed for g++ 12's -Wmaybe-uninitialized
     for (uint32_t j = first[c]; j < first[c + 1]; ++j) {  // a cell's list is in box order
       const uint32_t k = in_cell[j];
       if (!boxes[k].contains(p)) continue;

@@ -48,7 +48,7 @@ inline std::string quote(const std::string& s) {
 inline CliResult run_cli(const fs::path& dir, const std::vector<std::string>& args) {
   CliResult r;
   r.command = WEARMAP_CLI;
-  for (const auto& a : args) r.command += " " + quote(a);
+  for (const auto& a : args) (r.command += ' ') += quote(a);
   const fs::path out = dir / ".cli.out", err = dir / ".cli.err";
   const int status = std::system((r.command + " >" + quote(out) + " 2>" + quote(err) + " </dev/null").c_str());
   if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
@@ -105,7 +105,7 @@ inline void expect_no_output(const fs::path& p) {
   }
   if (fs::is_directory(p.parent_path(), ec)) {
     for (const auto& e : fs::directory_iterator(p.parent_path())) {
-      EXPECT_EQ(e.path().filename().string().find(p.filename().string() + "."), std::string::npos)
+      EXPECT_EQ(e.path().filename().string().find(p.filename().string().append(".")), std::string::npos)
           << "temporary file left: " << e.path();
     }
   }

@@ -313,7 +313,7 @@ namespace {
 // non-finite points dropped and counted alike; at sensor-sized (F4) and UTM-sized (F8) coordinates.
 TEST(Pcd, SweepLayoutFastPathEqualsTheGenericPath) {
   TempDir dir;
-  for (const Eigen::Vector3d centre : {Eigen::Vector3d(1.0, -2.0, 0.5), Eigen::Vector3d(500000.0, 5400000.0, 300.0)}) {
+  for (const Eigen::Vector3d& centre : {Eigen::Vector3d(1.0, -2.0, 0.5), Eigen::Vector3d(500000.0, 5400000.0, 300.0)}) {
     PointCloud c = test::random_cloud(3000, centre, 21);
     c.sweep.clear();
     c.extra.clear();  // exactly the sweep layout

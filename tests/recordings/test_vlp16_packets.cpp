@@ -107,9 +107,9 @@ TEST(Vlp16Packet, DualReturnSelection) {
         if (q.block == block && q.laser == ch % 16 && std::abs(q.xyz.norm() - raw * 0.002) < 1e-9) return true;
       return false;
     };
-    if (sel == ReturnSelection::Last) EXPECT_TRUE(find(0, 3, 2000) && find(0, 5, 2000) && !find(0, 5, 1500));
-    if (sel == ReturnSelection::Strongest) EXPECT_TRUE(find(0, 3, 2000) && find(0, 5, 1500) && !find(0, 5, 2000));
-    if (sel == ReturnSelection::Dual) EXPECT_TRUE(find(0, 5, 2000) && find(0, 5, 1500));
+    if (sel == ReturnSelection::Last) { EXPECT_TRUE(find(0, 3, 2000) && find(0, 5, 2000) && !find(0, 5, 1500)); }
+    if (sel == ReturnSelection::Strongest) { EXPECT_TRUE(find(0, 3, 2000) && find(0, 5, 1500) && !find(0, 5, 2000)); }
+    if (sel == ReturnSelection::Dual) { EXPECT_TRUE(find(0, 5, 2000) && find(0, 5, 1500)); }
   }
   // Dual timing: a pair of blocks is one firing group (110.592 us).
   EXPECT_DOUBLE_EQ(p.points.back().offset_us, 5 * 110.592 + 55.296 + 15 * 2.304);
@@ -155,7 +155,7 @@ TEST(SweepSplitter, SplitsAtTheConfiguredAzimuthAndUnwrapsTheHour) {
       EXPECT_TRUE(done[i].complete);
       EXPECT_EQ(done[i].cloud.size(), 900u * 32u) << split;  // 360 deg / 0.4 deg blocks x 32 returns
       // 900 blocks = 75 packets later, same block within its packet: 75 x 1327 us
-      if (i >= 2) EXPECT_NEAR(done[i].t0_lidar_s - done[i - 1].t0_lidar_s, 75 * 1327e-6, 1e-9) << split;
+      if (i >= 2) { EXPECT_NEAR(done[i].t0_lidar_s - done[i - 1].t0_lidar_s, 75 * 1327e-6, 1e-9) << split; }
       EXPECT_EQ(done[i].cloud.time.front(), 0.0);
       EXPECT_NEAR(done[i].cloud.time.back(), 899 * 110.592e-6 + 55.296e-6 + 15 * 2.304e-6, 2e-5);
       // the first point of a complete sweep is the first block at or past the split azimuth

@@ -121,11 +121,11 @@ TEST(Vlp16Real, RingsTimesAndSweepClock) {
       // ring = rank of the laser's elevation, so the point's elevation identifies it (0.01 deg).
       const double el = std::atan2(c.xyz[i].z(), c.xyz[i].head<2>().norm()) * 180.0 / M_PI;
       ASSERT_NEAR(el, -15.0 + 2.0 * c.ring[i], 0.01) << "sweep " << k << " point " << i;
-      if (i > 0) ASSERT_GE(c.time[i], c.time[i - 1]);
+      if (i > 0) { ASSERT_GE(c.time[i], c.time[i - 1]); }
     }
     // 20 Hz: a rotation lasts 50 ms; the last point fires less than one packet (1.33 ms) before the next sweep.
     EXPECT_NEAR(c.time.back(), 0.05, 2e-3) << "sweep " << k;
-    if (k > 0) EXPECT_NEAR(sweeps[k].t - sweeps[k - 1].t, 0.05, 1e-3) << "sweep " << k;
+    if (k > 0) { EXPECT_NEAR(sweeps[k].t - sweeps[k - 1].t, 0.05, 1e-3) << "sweep " << k; }
   }
   // Sweep times are the pcap record time of the first data packet + lidar clock: the capture began
   // at 1415069209.556942 (first record), and sweep 0 begins within the first rotation.

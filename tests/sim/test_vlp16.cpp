@@ -69,7 +69,7 @@ TEST(SimVlp16, EnclosedRoomSweepCountRingsTimesAzimuths) {
       ASSERT_NEAR(el, -15.0 + 2.0 * c.ring[i], 1e-9) << "ring " << c.ring[i];
       ASSERT_GE(c.time[i], 0.0);
       ASSERT_LT(c.time[i], 1.0 / rate);
-      if (i > 0) ASSERT_GT(c.time[i], c.time[i - 1]);
+      if (i > 0) { ASSERT_GT(c.time[i], c.time[i - 1]); }
       // Clockwise azimuth of the return = head angle at its firing time.
       const double az = std::atan2(-p.y(), p.x()) * 180.0 / M_PI;
       ASSERT_NEAR(wrap_deg(az - 360.0 * rate * (t_sweep + c.time[i])), 0.0, 1e-6);
