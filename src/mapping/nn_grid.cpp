@@ -9,11 +9,15 @@ namespace wearmap::detail {
 namespace {
 
 // std::floor without the libm call (a PLT call without SSE4.1; three per point and per query):
-// exact for |x| < 2^62, where the truncation is exact; beyond, std::floor.
+// exact for |x| < 2^62, where the truncation is exact; beyond, std::floor. The correction for
+// negative non-integers as an integer subtraction, without a branch: coordinates relative to the
+// grid's first point are negative about half the time, and that branch mispredicted on nearly as
+// many points and queries (callgrind --branch-sim). The same values: below 2^53 i - 1 converts
+// exactly, above it x is an integer and nothing is subtracted.
 inline double floor_fast(double x) {
   if (!(std::abs(x) < 4e18)) return std::floor(x);
-  const double t = static_cast<double>(static_cast<int64_t>(x));
-  return t > x ? t - 1.0 : t;
+  const int64_t i = static_cast<int64_t>(x);
+  return static_cast<double>(i - (static_cast<double>(i) > x));
 }
 
 // KeyPacker::key (the cell of p relative to the origin, set by the first point) with floor_fast:

@@ -182,7 +182,10 @@ void voxel_downsample_xyz(const std::vector<Eigen::Vector3d>& xyz, double voxel_
     int nt = 0;
     for (; j < end[b]; ++j) {
       XyzScratch::Acc& a = acc[local[j]];
-      if (a.n == 0) touched[nt++] = local[j];
+      // A voxel's first point lists it: without a branch (at 5 cm about every second point is a
+      // voxel's first, so that branch mispredicted on a good part of them).
+      touched[nt] = local[j];
+      nt += a.n == 0;
       a.sum += xyz[order[j]];
       ++a.n;
     }
