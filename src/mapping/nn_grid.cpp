@@ -205,9 +205,11 @@ double NnGrid::nearest_sq(const Eigen::Vector3d& query) const {
   for (int a = 0; a < 3; ++a) {
     const double gm = f[a] * h, gp = (1.0 - f[a]) * h;
     g2[a][0] = gm * gm, g2[a][1] = 0.0, g2[a][2] = gp * gp;
-    nd[a] = 0;
-    if (g2[a][0] < best) od[a][nd[a]++] = -1;
-    if (g2[a][2] < best) od[a][nd[a]++] = 1;
+    // Without branches (each of these tests goes either way about as often).
+    const int lo = g2[a][0] < best, hi = g2[a][2] < best;
+    od[a][0] = lo ? -1 : 1;
+    od[a][1] = 1;
+    nd[a] = lo + hi;
   }
   for (int a = 0; a < 3; ++a)  // the faces
     for (int i = 0; i < nd[a]; ++i) {
