@@ -18,7 +18,7 @@
 namespace wearmap::detail {
 
 // The inverse of mix64 (splitmix64's finalizer is a bijection of 64-bit values): a caller that keeps
-// the hash of a key (its top 32 bits as the table's fingerprint, its low 32 in its record) keeps the key.
+// the hash of a key keeps the key.
 constexpr uint64_t inverse_mod_2_64(uint64_t a) {  // a odd; Newton: each step doubles the correct bits
   uint64_t x = a;  // correct to 3 bits (a * a = 1 mod 8)
   for (int i = 0; i < 5; ++i) x *= 2 - a * x;
@@ -89,12 +89,6 @@ class MapTable {
 
   size_t size() const { return size_; }
   size_t memory_bytes() const { return cap_ * sizeof(uint64_t); }
-  // f(fingerprint, slot) for every entry, in table order.
-  template <class F>
-  void for_each(const F& f) const {
-    for (size_t i = 0; i < cap_; ++i)
-      if (entries_[i] != kEmpty) f(static_cast<uint32_t>(entries_[i] >> 32), slot_of(entries_[i]));
-  }
 
  private:
   static constexpr uint64_t kEmpty = 0;  // an entry is (fingerprint << 32) | (slot + 1)

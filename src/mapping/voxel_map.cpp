@@ -23,8 +23,9 @@ struct Mix {  // for the NearPointMap's std::unordered_maps
 // line touched per point (a struct of arrays would touch five). The centroid is accumulated as float
 // offsets from the voxel centre: |offset| <= voxel/2 (1 cm at 2 cm), so float's 24-bit mantissa keeps
 // it to well below a micrometre even over thousands of points.
-// The key is not stored: hash = mix64(key) is, split between the table entry's fingerprint (its top
-// 32 bits) and hash_lo here, and mix64 is a bijection (detail::unmix64). The first sweep is not
+// The key is not stored: hash = mix64(key) is, its low 32 bits here (to confirm a fingerprint match
+// of the table), its top 32 bits (the table's fingerprint) in an array beside the records, only
+// written and read at the output (mix64 is a bijection: detail::unmix64). The first sweep is not
 // stored either: records are appended in insertion order, so it is the sweep of the add() whose range
 // of new slots holds the record (Impl::sweep_starts). (Session 6's 40-byte record held both: 2.4
 // cache lines per distinct voxel, 209 MB of fresh memory on the 65 s walk.)
@@ -44,7 +45,9 @@ static_assert(sizeof(Acc) == 32 && std::is_trivially_copyable_v<Acc>);
 // (ZeroedBuffer): with 40-byte records at 4 MB / 40 * 40 = 4 MB - 24 bytes the chunks were calloc'ed
 // from the map thread's arena, got no huge pages and were not given back while take_cloud() filled
 // the cloud (the 65 s walk's peak: 497 -> 434 MiB with 8 MB chunks, same output).
+// Each chunk: kChunk records (8 MB, 2 MB-aligned) then the kChunk hash tops (1 MB).
 constexpr uint32_t kChunk = (uint32_t{8} << 20) / sizeof(Acc);
+constexpr size_t kChunkBytes = size_t{kChunk} * (sizeof(Acc) + sizeof(uint32_t));
 static_assert(size_t{kChunk} * sizeof(Acc) >= (size_t{4} << 20), "chunks must take ZeroedBuffer's mmap path");
 
 struct CentroidVoxelMap::Impl {
@@ -60,18 +63,16 @@ struct CentroidVoxelMap::Impl {
 
   Acc& acc(uint32_t slot) { return static_cast<Acc*>(chunks[slot / kChunk].data())[slot % kChunk]; }
   const Acc& acc(uint32_t slot) const { return static_cast<const Acc*>(chunks[slot / kChunk].data())[slot % kChunk]; }
-  Acc& append() {
-    if (count % kChunk == 0) chunks.emplace_back(size_t{kChunk} * sizeof(Acc));
-    return acc(static_cast<uint32_t>(count++));
+  static uint32_t* hash_tops(const detail::ZeroedBuffer& chunk) {
+    return reinterpret_cast<uint32_t*>(static_cast<char*>(chunk.data()) + size_t{kChunk} * sizeof(Acc));
+  }
+  void append(uint64_t hash) {
+    if (count % kChunk == 0) chunks.emplace_back(kChunkBytes);
+    const uint32_t slot = static_cast<uint32_t>(count++);
+    acc(slot).hash_lo = static_cast<uint32_t>(hash);
+    hash_tops(chunks[slot / kChunk])[slot % kChunk] = static_cast<uint32_t>(hash >> 32);
   }
   void prefetch_record(uint32_t slot) const { __builtin_prefetch(&acc(slot)); }
-  // The fingerprint (top 32 bits of the key's hash) of every slot, from the table.
-  std::vector<uint32_t> fingerprints() const {
-    std::vector<uint32_t> fp(count);
-    detail::advise_huge_pages(fp.data(), fp.size() * sizeof(uint32_t));
-    index.for_each([&fp](uint32_t f, uint32_t slot) { fp[slot] = f; });
-    return fp;
-  }
 };
 
 CentroidVoxelMap::CentroidVoxelMap(double voxel_m) : impl_(std::make_unique<Impl>()) {
@@ -136,7 +137,7 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
     if (slot == kNone || m.acc(slot).hash_lo != lo) {
       bool inserted = false;
       slot = m.index.find_or_insert(lo, h, static_cast<uint32_t>(m.count), hash_lo_of, &inserted);
-      if (inserted) m.append().hash_lo = lo;
+      if (inserted) m.append(h);
     }
     Acc& a = m.acc(slot);
     a.offset_sum[0] += m.offsets[3 * i];
@@ -151,24 +152,24 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
 size_t CentroidVoxelMap::size() const { return impl_->count; }
 
 size_t CentroidVoxelMap::memory_bytes() const {
-  return impl_->chunks.size() * size_t{kChunk} * sizeof(Acc) + impl_->index.memory_bytes();
+  return impl_->chunks.size() * kChunkBytes + impl_->index.memory_bytes();
 }
 
 namespace {
-// The records [first, first + n) of one chunk as points at out[first...]: the key from the hash
-// (fingerprint | hash_lo), the first sweep from the add() ranges (sweep_starts, walked along).
+// The records [first, first + n) of one chunk as points: the key from the hash (the chunk's hash top
+// | hash_lo), the first sweep from the add() ranges (sweep_starts, walked along).
 class PointFiller {
  public:
-  PointFiller(const KeyPacker& packer, const std::vector<uint32_t>& fingerprints,
-              const std::vector<std::pair<uint32_t, uint32_t>>& sweep_starts, bool intensity)
-      : packer_(packer), fp_(fingerprints), starts_(sweep_starts), intensity_(intensity) {}
+  PointFiller(const KeyPacker& packer, const std::vector<std::pair<uint32_t, uint32_t>>& sweep_starts,
+              bool intensity)
+      : packer_(packer), starts_(sweep_starts), intensity_(intensity) {}
   template <class Put>
-  void fill(const Acc* accs, size_t n, size_t first, const Put& put) {
+  void fill(const Acc* accs, const uint32_t* hash_tops, size_t n, size_t first, const Put& put) {
     for (size_t j = 0; j < n; ++j) {
       const Acc& a = accs[j];
       const size_t slot = first + j;
       while (next_ < starts_.size() && starts_[next_].first <= slot) sweep_ = starts_[next_++].second;
-      const uint64_t key = detail::unmix64((uint64_t{fp_[slot]} << 32) | a.hash_lo);
+      const uint64_t key = detail::unmix64((uint64_t{hash_tops[j]} << 32) | a.hash_lo);
       const double inv = 1.0 / a.count;
       put(packer_.centre(key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * inv,
           a.time_sum * inv, sweep_, intensity_ ? static_cast<float>(a.intensity_sum * inv) : 0.0f);
@@ -177,7 +178,6 @@ class PointFiller {
 
  private:
   const KeyPacker& packer_;
-  const std::vector<uint32_t>& fp_;
   const std::vector<std::pair<uint32_t, uint32_t>>& starts_;
   bool intensity_;
   size_t next_ = 0;
@@ -197,12 +197,12 @@ PointCloud sized_cloud(size_t n, bool intensity) {
 PointCloud CentroidVoxelMap::cloud() const {
   const Impl& m = *impl_;
   PointCloud out = sized_cloud(m.count, m.has_intensity);
-  const std::vector<uint32_t> fp = m.fingerprints();
-  PointFiller filler(m.packer, fp, m.sweep_starts, m.has_intensity);
+  PointFiller filler(m.packer, m.sweep_starts, m.has_intensity);
   size_t i = 0;
   for (size_t c = 0; c < m.chunks.size(); ++c) {
     const size_t first = c * kChunk;
-    filler.fill(static_cast<const Acc*>(m.chunks[c].data()), std::min<size_t>(kChunk, m.count - first), first,
+    filler.fill(static_cast<const Acc*>(m.chunks[c].data()), Impl::hash_tops(m.chunks[c]),
+                std::min<size_t>(kChunk, m.count - first), first,
                 [&](const Eigen::Vector3d& p, double t, uint32_t sweep, float intensity) {
                   out.xyz[i] = p;
                   out.time[i] = t;
@@ -217,8 +217,6 @@ PointCloud CentroidVoxelMap::cloud() const {
 PointCloud CentroidVoxelMap::take_cloud() {
   Impl& m = *impl_;
   PointCloud out;
-  // The keys need the table's fingerprints: taken first, then the table is freed.
-  const std::vector<uint32_t> fp = m.fingerprints();
   m.index = detail::MapTable();
   m.hashes = {};  // (not `hashes = offsets = {}`: a copy-assignment from an empty vector keeps the capacity)
   m.offsets = {};
@@ -232,10 +230,11 @@ PointCloud CentroidVoxelMap::take_cloud() {
   detail::advise_huge_pages(out.time.data(), out.time.capacity() * sizeof(double));
   detail::advise_huge_pages(out.sweep.data(), out.sweep.capacity() * sizeof(uint32_t));
   detail::advise_huge_pages(out.intensity.data(), out.intensity.capacity() * sizeof(float));
-  PointFiller filler(m.packer, fp, m.sweep_starts, m.has_intensity);
+  PointFiller filler(m.packer, m.sweep_starts, m.has_intensity);
   for (size_t c = 0; c < m.chunks.size(); ++c) {
     const size_t first = c * kChunk;
-    filler.fill(static_cast<const Acc*>(m.chunks[c].data()), std::min<size_t>(kChunk, m.count - first), first,
+    filler.fill(static_cast<const Acc*>(m.chunks[c].data()), Impl::hash_tops(m.chunks[c]),
+                std::min<size_t>(kChunk, m.count - first), first,
                 [&](const Eigen::Vector3d& p, double t, uint32_t sweep, float intensity) {
                   out.xyz.push_back(p);
                   out.time.push_back(t);
