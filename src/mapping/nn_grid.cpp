@@ -59,6 +59,23 @@ float NnGrid::scan(const float* p, size_t floats, const float q[3], float best) 
   return std::min(std::min(b[0], b[1]), std::min(b[2], b[3]));
 }
 
+// The slots of the cells met last (direct-mapped by key): the points come in voxel order (x, then
+// y, then z), so a run of them alternates between a few cells (a column's floor and ceiling and
+// walls); a cell is looked up in the table only when it is not here. A cell met for the first time
+// is never here, so cell_slot() appends the new cells in the same order as one lookup per point.
+struct NnGrid::RecentCells {
+  struct Entry {
+    uint64_t key1 = 0;  // the cell key + 1 (0: unused)
+    uint32_t slot = 0;
+  };
+  Entry e[64];
+  uint32_t slot(uint64_t ck, NnGrid& g) {
+    Entry& r = e[(ck * 0x9E3779B97F4A7C15ULL) >> 58];
+    if (r.key1 != ck + 1) r = {ck + 1, g.cell_slot(ck)};
+    return r.slot;
+  }
+};
+
 void NnGrid::clear() {
   for (size_t s = 0; s < used_; ++s) cells_[s].blocks.clear(), cells_[s].n = 0;  // each keeps its capacity
   const size_t cells = used_;
@@ -76,15 +93,13 @@ void NnGrid::clear() {
 void NnGrid::assign(const std::vector<Eigen::Vector3d>& points) {
   clear();
   if (dedup_) return add(points);
-  // (1) The cell of each point (runs of points share one: the slot is known without a lookup).
+  // (1) The cell of each point (mostly one of the cells met last: known without a lookup).
   cell_of_.resize(points.size());
-  uint64_t last_key = 0;
-  uint32_t last_slot = SlotTable::kNone;
+  RecentCells recent;
   for (size_t i = 0; i < points.size(); ++i) {
-    const uint64_t ck = key_of_point(cells_keys_, points[i]);
-    if (last_slot == SlotTable::kNone || ck != last_key) last_slot = cell_slot(ck), last_key = ck;
-    cell_of_[i] = last_slot;
-    ++cells_[last_slot].n;
+    const uint32_t slot = recent.slot(key_of_point(cells_keys_, points[i]), *this);
+    cell_of_[i] = slot;
+    ++cells_[slot].n;
   }
   // (2) The cells' blocks one after the other; unused lanes hold kFar.
   uint32_t floats = 0;
@@ -126,10 +141,9 @@ void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
     }
     bulk_ = false;
   }
-  // The points come sorted by voxel (the evaluation's downsample order): runs of them share a cell,
-  // whose slot is then known without a hash lookup.
-  uint64_t last_key = 0;
-  uint32_t last_slot = SlotTable::kNone;
+  // The points come sorted by voxel (the evaluation's downsample order): mostly in one of the cells
+  // met last, whose slot is then known without a hash lookup.
+  RecentCells recent;
   // Deduplication in batches: the voxel keys of a batch are hashed and their table entries
   // prefetched first (the map's table is tens of MB: a cache miss per point otherwise), then the
   // points are looked up and inserted in their order, as one at a time would.
@@ -151,8 +165,7 @@ void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
         if (!voxels_.insert_hashed(vkey[j], vhash[j])) continue;  // the voxel has its first point
       }
       const uint64_t ck = key_of_point(cells_keys_, p);
-      uint32_t slot = last_slot;
-      if (slot == SlotTable::kNone || ck != last_key) slot = cell_slot(ck), last_key = ck, last_slot = slot;
+      const uint32_t slot = recent.slot(ck, *this);
       Cell& cell = cells_[slot];
       const Eigen::Vector3f v = (p - *cells_keys_.origin).cast<float>();
       if (cell.n % 4 == 0) cell.blocks.resize(cell.blocks.size() + kBlock, kFar);

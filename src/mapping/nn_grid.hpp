@@ -44,6 +44,7 @@ class NnGrid {
 
  private:
   uint32_t cell_slot(uint64_t cell_key);  // the cell of cell_key, appended when new
+  struct RecentCells;
   // A cell's points (float, relative to the origin) in blocks of four, structure of arrays
   // (x0..x3 y0..y3 z0..z3): a query scans four points per step with 4-wide float arithmetic. The
   // unused lanes of the last block hold kFar (their distance never wins).
