@@ -40,13 +40,14 @@ static_assert(sizeof(Acc) == 32 && std::is_trivially_copyable_v<Acc>);
 
 }  // namespace
 
-// Records in 8 MB chunks (huge pages, zero-filled: a zero record is an empty voxel): no copy of the
+// Records in chunks (huge pages, zero-filled: a zero record is an empty voxel): no copy of the
 // whole map when it grows, at most one chunk of slack. A chunk must be >= 4 MB to be mmap'ed
 // (ZeroedBuffer): with 40-byte records at 4 MB / 40 * 40 = 4 MB - 24 bytes the chunks were calloc'ed
 // from the map thread's arena, got no huge pages and were not given back while take_cloud() filled
 // the cloud (the 65 s walk's peak: 497 -> 434 MiB with 8 MB chunks, same output).
-// Each chunk: kChunk records (8 MB, 2 MB-aligned) then the kChunk hash tops (1 MB).
-constexpr uint32_t kChunk = (uint32_t{8} << 20) / sizeof(Acc);
+// Each chunk: kChunk records (16 MB, 2 MB-aligned) then the kChunk hash tops (2 MB): 9 huge pages,
+// none half used (8 MB + 1 MB chunks zeroed 10 MB each).
+constexpr uint32_t kChunk = (uint32_t{16} << 20) / sizeof(Acc);
 constexpr size_t kChunkBytes = size_t{kChunk} * (sizeof(Acc) + sizeof(uint32_t));
 static_assert(size_t{kChunk} * sizeof(Acc) >= (size_t{4} << 20), "chunks must take ZeroedBuffer's mmap path");
 
