@@ -2,6 +2,7 @@
 // map + trajectory + report. Exit codes: 0 done, 1 runtime error, 2 usage error, 130 interrupted
 // (SIGINT: the run stops after the current sweep and writes the consistent partial outputs).
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -145,6 +146,9 @@ cli::Runner setup(CLI::App& sub) {
     const RunStats& s = r.stats;
     std::printf("%zu sweeps (%zu flagged, %zu skipped) in %.2f s (%.1fx real time), avg RMSE %.4f m, map %zu points\n",
                 s.sweeps, s.flagged, s.skipped, s.wall_s, s.realtime_factor, s.avg_rmse_m, s.map_points);
+    if (std::isfinite(s.process_wall_s))  // start-up, reading, the loop, the evaluation and every output
+      std::printf("end to end %.2f s (%.1fx real time), %.2f s CPU\n", s.process_wall_s,
+                  s.recording_s / s.process_wall_s, s.process_cpu_s);
     if (r.evaluation.has_groundtruth)
       std::printf("ATE %.4f m (SE(3)-aligned), %.4f m (unaligned)\n", r.evaluation.ate_aligned.rmse_m,
                   r.evaluation.ate_raw.rmse_m);

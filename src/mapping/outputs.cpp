@@ -104,7 +104,9 @@ std::string summary_json(const RunResult& r) {
                  {"registration_cpu_s", s.registration_cpu_s},
                  {"read_s", s.read_s}, {"map_s", s.map_s}, {"eval_s", s.eval_s},
                  {"wall_ms_per_sweep", 1000.0 * s.wall_s / (s.sweeps ? s.sweeps : 1)},
-                 {"realtime_factor", s.realtime_factor}};
+                 {"realtime_factor", s.realtime_factor},
+                 {"process_wall_s", s.process_wall_s}, {"process_cpu_s", s.process_cpu_s},
+                 {"realtime_factor_process", s.recording_s / s.process_wall_s}};
   j["memory"] = {{"peak_rss_mb", s.peak_rss_mb}, {"ndt_voxels", s.ndt_voxels}, {"ndt_memory_mb", s.ndt_memory_mb},
                  {"output_map_memory_mb", s.output_map_memory_mb}, {"eval_memory_mb", s.eval_memory_mb}};
   j["map_points"] = s.map_points;
@@ -195,7 +197,12 @@ void write_run_outputs_evaluating(RunResult& r, const Recording& rec, const fs::
   // The peak memory again once the evaluation (beside the writers, after run_pipeline read it) is done.
   write_outputs(
       r, out, [&r, &rec] { evaluate_run_threads(r, rec, 1); },
-      [&r] { r.stats.peak_rss_mb = std::max(r.stats.peak_rss_mb, process_peak_rss_mb()); });
+      [&r] {
+        r.stats.peak_rss_mb = std::max(r.stats.peak_rss_mb, process_peak_rss_mb());
+        const ProcessTimes p = process_times();  // all but report.html and summary.json (~1 ms)
+        r.stats.process_wall_s = p.wall_s;
+        r.stats.process_cpu_s = p.cpu_s;
+      });
 }
 
 }  // namespace wearmap

@@ -4,13 +4,17 @@
 #include <pthread.h>
 #include <sys/resource.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <thread>
 
 #include "pipeline_queue.hpp"
@@ -93,6 +97,27 @@ double process_peak_rss_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss / 1024.0;  // Linux: kilobytes
+}
+
+ProcessTimes process_times() {
+  ProcessTimes p;
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) == 0)
+    p.cpu_s = double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  // /proc/self/stat: field 22 is the start time in clock ticks after boot. The fields are counted
+  // from after the command name (field 2), which is in parentheses and may hold spaces.
+  std::ifstream f("/proc/self/stat");
+  const std::string stat((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const size_t close = stat.rfind(')');
+  timespec now{};
+  const long tick = sysconf(_SC_CLK_TCK);
+  if (close == std::string::npos || tick <= 0 || clock_gettime(CLOCK_BOOTTIME, &now) != 0) return p;
+  std::istringstream in(stat.substr(close + 1));
+  std::string field;
+  for (int k = 3; k < 22; ++k) in >> field;
+  unsigned long long start = 0;
+  if (in >> start) p.wall_s = double(now.tv_sec) + 1e-9 * double(now.tv_nsec) - double(start) / double(tick);
+  return p;
 }
 
 RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOptions& options) {

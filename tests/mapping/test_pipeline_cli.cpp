@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -66,7 +67,9 @@ fs::path PipelineCli::root, PipelineCli::dataset;
 // Tolerances: ATE (SE(3)-aligned) < 3 cm, reference distances RMSE < 1.5 cm (the paper: 13.1 cm).
 TEST_F(PipelineCli, ScanToMapWithImuIsAccurateAndWritesParsableOutputs) {
   const fs::path out = root / "run";
+  const auto t0 = std::chrono::steady_clock::now();
   const Cmd c = sh("run " + dataset.string() + " --out " + out.string());
+  const double shell_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(c.code, 0) << c.out;
   for (const char* f : {"trajectory.tum", "map.las", "map.ply", "frames.csv", "summary.json", "report.html",
                         "map_top.png", "map_side.png"})
@@ -88,6 +91,13 @@ TEST_F(PipelineCli, ScanToMapWithImuIsAccurateAndWritesParsableOutputs) {
   EXPECT_GT(s["reference_accuracy"]["ok"].get<int>(), 0);
   EXPECT_LT(ref, 0.015) << "reference distances RMSE (m)";
   EXPECT_GT(s["sweeps"]["secondary_merged"].get<int>(), 80) << "the inclined LiDAR is merged";
+  // End to end: at least the loop, at most the time the shell around the process took (+ one
+  // 10 ms tick of the kernel's start time).
+  const double process_s = s["timing"]["process_wall_s"], loop_s = s["timing"]["wall_s"];
+  EXPECT_GE(process_s, loop_s);
+  EXPECT_LE(process_s, shell_s + 0.01);
+  EXPECT_GT(s["timing"]["process_cpu_s"].get<double>(), 0.0);
+  EXPECT_NE(c.out.find("end to end"), std::string::npos) << c.out;
   std::ifstream html(out / "report.html");
   const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
   size_t h1 = 0;

@@ -48,6 +48,10 @@ struct RunStats {
   // registration_s well above it means the odometry, the critical path, waited for a core.
   double registration_cpu_s = 0.0;
   double realtime_factor = 0.0;  // recording_s / wall_s
+  // The whole process until the outputs are written (set by write_run_outputs_evaluating; in
+  // `compare`, since the process started, i.e. the cases before included): end to end.
+  double process_wall_s = std::numeric_limits<double>::quiet_NaN();
+  double process_cpu_s = std::numeric_limits<double>::quiet_NaN();
   double peak_rss_mb = 0.0;
   size_t map_points = 0, ndt_voxels = 0;
   double ndt_memory_mb = 0.0, output_map_memory_mb = 0.0;
@@ -89,6 +93,14 @@ RunResult run_pipeline(Recording& recording, const RunConfig& config, const RunO
 
 // The process's peak resident memory so far (MiB).
 double process_peak_rss_mb();
+
+// The process's wall time since it started (s, from the kernel's start time in 10 ms ticks: the
+// dynamic loader included) and its CPU time so far (user + system, all threads); NaN if unknown.
+struct ProcessTimes {
+  double wall_s = std::numeric_limits<double>::quiet_NaN();
+  double cpu_s = std::numeric_limits<double>::quiet_NaN();
+};
+ProcessTimes process_times();
 
 // Fills result.evaluation from the recording's ground truth / reference (done by run_pipeline unless
 // options.evaluate is false).
