@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <type_traits>
 
 #include "sim_walk.hpp"
 #include "../src/mapping/map_table.hpp"
@@ -58,15 +59,21 @@ const std::vector<WorldSweep>& world_sweeps(double seconds) {
   return sweeps;
 }
 
-// The output map before: open addressing (8-byte entries) over 40-byte records, point-by-point
-// software-prefetched batch insert. HashCentroidMap<4 << 20, 50> is b724798 (4 MB - 24 B calloc'ed
-// chunks, load <= 1/2); <8 << 20, 75> is 4e1102f (session 4: 8 MB mmap'ed chunks, load <= 3/4); both with the inline floor of f7cb3a2.
-template <size_t kChunkBytes, unsigned kLoadPercent>
-class HashCentroidMap {
+// The output maps before, kept as same-run baselines: open addressing (8-byte entries) over 40-byte
+// records, point-by-point batch insert with the table entry of point i + 16 and the record of point
+// i + 8 (peeked from its entry) prefetched.
+// - SlotTable (low-bit homes), kChunkBytes = 4 << 20, load 50: b724798 (4 MB - 24 B calloc'ed chunks,
+//   load <= 1/2); 8 << 20, 75: 4e1102f (session 4: 8 MB mmap'ed chunks, load <= 3/4); both with the
+//   inline floor of f7cb3a2; the record's first line prefetched.
+// - MapTable (top-bit homes), 8 << 20, 75, both lines of the record prefetched: 256881f's
+//   CentroidVoxelMap::add (session 6).
+template <class Table, size_t kChunkBytes, unsigned kLoadPercent>
+class BaselineMap {
  public:
-  explicit HashCentroidMap(double voxel_m) { packer_.inv = 1.0 / voxel_m; }
+  explicit BaselineMap(double voxel_m) { packer_.inv = 1.0 / voxel_m; }
   void add(const std::vector<Eigen::Vector3d>& points, const std::vector<float>& intensity,
            const std::vector<double>& time_s, uint32_t sweep) {
+    constexpr bool kSession6 = std::is_same_v<Table, detail::MapTable>;
     const size_t n = points.size();
     if (n == 0) return;
     if (!packer_.origin) packer_.origin = points[0];
@@ -80,22 +87,28 @@ class HashCentroidMap {
       keys_[i] = detail::KeyPacker::pack(floor_i64(q.x()), floor_i64(q.y()), floor_i64(q.z()));
       hashes_[i] = detail::mix64(keys_[i]);
     }
-    index_.reserve(index_.size() + n, key_of);
-    constexpr size_t kAhead = 16;
-    for (size_t i = 0; i < std::min(n, kAhead); ++i) index_.prefetch(hashes_[i]);
+    if constexpr (kSession6) index_.reserve(index_.size() + n);
+    else index_.reserve(index_.size() + n, key_of);
+    constexpr size_t kTable = 16, kRecord = 8;
+    for (size_t i = 0; i < std::min(n, kTable); ++i) index_.prefetch(hashes_[i]);
     uint64_t last_key = ~0ULL;
     uint32_t last_slot = 0;
     for (size_t i = 0; i < n; ++i) {
-      if (i + kAhead < n) index_.prefetch(hashes_[i + kAhead]);
-      if (i + kAhead / 2 < n) {
-        const uint32_t s = index_.peek(hashes_[i + kAhead / 2]);
-        if (s != detail::SlotTable::kNone && s < count_) __builtin_prefetch(&acc(s));
+      if (i + kTable < n) index_.prefetch(hashes_[i + kTable]);
+      if (i + kRecord < n) {
+        const uint32_t s = index_.peek(hashes_[i + kRecord]);
+        if (s != Table::kNone && s < count_) {
+          const char* p = reinterpret_cast<const char*>(&acc(s));
+          __builtin_prefetch(p);
+          if constexpr (kSession6) __builtin_prefetch(p + sizeof(Acc) - 1);
+        }
       }
       const uint64_t k = keys_[i];
       uint32_t slot = last_slot;
       if (k != last_key) {
         bool inserted = false;
-        slot = index_.find_or_insert_hashed(k, hashes_[i], static_cast<uint32_t>(count_), key_of, &inserted);
+        if constexpr (kSession6) slot = index_.find_or_insert(k, hashes_[i], static_cast<uint32_t>(count_), key_of, &inserted);
+        else slot = index_.find_or_insert_hashed(k, hashes_[i], static_cast<uint32_t>(count_), key_of, &inserted);
         if (inserted) {
           if (count_ % kChunk == 0) chunks_.emplace_back(size_t{kChunk} * sizeof(Acc));
           Acc& a = acc(static_cast<uint32_t>(count_++));
@@ -129,87 +142,7 @@ class HashCentroidMap {
   static constexpr uint32_t kChunk = kChunkBytes / sizeof(Acc);
   Acc& acc(uint32_t s) { return static_cast<Acc*>(chunks_[s / kChunk].data())[s % kChunk]; }
   detail::KeyPacker packer_;
-  detail::SlotTable index_{kLoadPercent};
-  std::vector<detail::ZeroedBuffer> chunks_;
-  size_t count_ = 0;
-  std::vector<uint64_t> keys_, hashes_;
-};
-
-// The output map of 256881f (session 6): MapTable (top-bit homes) over 40-byte records in 8 MB chunks,
-// the table entry of point i + kTable prefetched, the record of point i + kRecord (peeked from its
-// entry) too. Session6Map<16, 8> is 256881f's CentroidVoxelMap::add.
-template <size_t kTable, size_t kRecord>
-class Session6Map {
- public:
-  explicit Session6Map(double voxel_m) { packer_.inv = 1.0 / voxel_m; }
-  void add(const std::vector<Eigen::Vector3d>& points, const std::vector<float>& intensity,
-           const std::vector<double>& time_s, uint32_t sweep) {
-    const size_t n = points.size();
-    if (n == 0) return;
-    if (!packer_.origin) packer_.origin = points[0];
-    const Eigen::Vector3d origin = *packer_.origin;
-    const double inv = packer_.inv, voxel = 1.0 / inv;
-    const auto key_of = [this](uint32_t slot) { return acc(slot).key; };
-    keys_.resize(n);
-    hashes_.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d q = (points[i] - origin) * inv;
-      keys_[i] = detail::KeyPacker::pack(floor_i64(q.x()), floor_i64(q.y()), floor_i64(q.z()));
-      hashes_[i] = detail::mix64(keys_[i]);
-    }
-    index_.reserve(index_.size() + n);
-    for (size_t i = 0; i < std::min(n, kTable); ++i) index_.prefetch(hashes_[i]);
-    uint64_t last_key = ~0ULL;
-    uint32_t last_slot = 0;
-    for (size_t i = 0; i < n; ++i) {
-      if (i + kTable < n) index_.prefetch(hashes_[i + kTable]);
-      if (i + kRecord < n) {
-        const uint32_t s = index_.peek(hashes_[i + kRecord]);
-        if (s != detail::MapTable::kNone && s < count_) {
-          const char* p = reinterpret_cast<const char*>(&acc(s));
-          __builtin_prefetch(p);
-          __builtin_prefetch(p + sizeof(Acc) - 1);
-        }
-      }
-      const uint64_t k = keys_[i];
-      uint32_t slot = last_slot;
-      if (k != last_key) {
-        bool inserted = false;
-        slot = index_.find_or_insert(k, hashes_[i], static_cast<uint32_t>(count_), key_of, &inserted);
-        if (inserted) {
-          if (count_ % kChunk == 0) chunks_.emplace_back(size_t{kChunk} * sizeof(Acc));
-          Acc& a = acc(static_cast<uint32_t>(count_++));
-          a.key = k;
-          a.sweep = sweep;
-        }
-        last_key = k;
-        last_slot = slot;
-      }
-      Acc& a = acc(slot);
-      const Eigen::Vector3d off = (points[i] - origin) - (detail::KeyPacker::unpack(k).array() + 0.5).matrix() * voxel;
-      a.offset_sum[0] += static_cast<float>(off.x());
-      a.offset_sum[1] += static_cast<float>(off.y());
-      a.offset_sum[2] += static_cast<float>(off.z());
-      a.time_sum += time_s[i];
-      if (!intensity.empty()) a.intensity_sum += intensity[i];
-      ++a.count;
-    }
-  }
-  size_t size() const { return count_; }
-  size_t memory_bytes() const { return chunks_.size() * size_t{kChunk} * sizeof(Acc) + index_.memory_bytes(); }
-
- private:
-  struct Acc {
-    uint64_t key = 0;
-    double time_sum = 0.0;
-    float offset_sum[3] = {0.0f, 0.0f, 0.0f};
-    float intensity_sum = 0.0f;
-    uint32_t count = 0, sweep = 0;
-  };
-  static constexpr uint32_t kChunk = (uint32_t{8} << 20) / sizeof(Acc);
-  Acc& acc(uint32_t s) { return static_cast<Acc*>(chunks_[s / kChunk].data())[s % kChunk]; }
-  detail::KeyPacker packer_;
-  detail::MapTable index_{75};
+  Table index_{kLoadPercent};
   std::vector<detail::ZeroedBuffer> chunks_;
   size_t count_ = 0;
   std::vector<uint64_t> keys_, hashes_;
@@ -236,9 +169,9 @@ void map_build(benchmark::State& state) {
 }
 
 void BM_MapAdd_Current(benchmark::State& state) { map_build<CentroidVoxelMap>(state); }
-void BM_MapAdd_HashBaseline(benchmark::State& state) { map_build<HashCentroidMap<4u << 20, 50>>(state); }
-void BM_MapAdd_Session4(benchmark::State& state) { map_build<HashCentroidMap<8u << 20, 75>>(state); }
-void BM_MapAdd_Session6(benchmark::State& state) { map_build<Session6Map<16, 8>>(state); }
+void BM_MapAdd_HashBaseline(benchmark::State& state) { map_build<BaselineMap<detail::SlotTable, 4u << 20, 50>>(state); }
+void BM_MapAdd_Session4(benchmark::State& state) { map_build<BaselineMap<detail::SlotTable, 8u << 20, 75>>(state); }
+void BM_MapAdd_Session6(benchmark::State& state) { map_build<BaselineMap<detail::MapTable, 8u << 20, 75>>(state); }
 
 // Not a timing: how many of a batch's points the per-point merge (consecutive-duplicate shortcut)
 // and the grouped merge (one probe per distinct voxel of the batch) look up in the map.
