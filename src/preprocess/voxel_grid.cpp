@@ -177,7 +177,7 @@ void voxel_downsample_xyz(const std::vector<Eigen::Vector3d>& xyz, double voxel_
   voxels.clear();
   size_t m = 0;
   XyzScratch::Acc* acc = s.acc.data();
-  uint16_t touched[512];
+  uint16_t touched[513];  // the block's 512 voxels + 1: the list below writes one past its end
   for (uint32_t b = 0, j = 0; b < nb; ++b) {
     int nt = 0;
     for (; j < end[b]; ++j) {

@@ -1,6 +1,7 @@
 // Voxel grid vs a brute-force std::map implementation; thread-count independence; bad parameters.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -162,6 +163,28 @@ TEST(VoxelGrid, PositionsOnlyVariantIsBitIdentical) {
   voxel_downsample_xyz({}, 0.1, out);
   EXPECT_TRUE(out.empty());
   EXPECT_THROW(voxel_downsample_xyz(clouds[0].xyz, 0.0, out), Error);
+}
+
+// Every voxel of a 2.4 m cube occupied (3 points each, the cube's voxels in a shuffled order): the
+// positions-only path's blocks of 8^3 voxels are full, and their voxel lists must hold all 512
+// (the branch-free list writes one entry past the last voxel). Same centroids as the generic path.
+TEST(VoxelGrid, FullBlocksOfVoxelsMatchTheGenericPath) {
+  const double v = 0.1;
+  std::vector<Eigen::Vector3d> cells;
+  for (int x = 0; x < 24; ++x)
+    for (int y = 0; y < 24; ++y)
+      for (int z = 0; z < 24; ++z) cells.push_back(Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5) * v);
+  std::shuffle(cells.begin(), cells.end(), std::mt19937(7));
+  PointCloud c;
+  for (const Eigen::Vector3d& d : {Eigen::Vector3d(-0.02, 0.01, 0.0), Eigen::Vector3d(0.01, -0.03, 0.02),
+                                   Eigen::Vector3d(0.0, 0.02, -0.04)})
+    for (const Eigen::Vector3d& p : cells) c.xyz.push_back(p + d);
+  std::vector<Eigen::Vector3d> out;
+  voxel_downsample_xyz(c.xyz, v, out);
+  const PointCloud ref = voxel_downsample(c, v, 1);
+  ASSERT_EQ(ref.size(), cells.size());
+  ASSERT_EQ(out.size(), ref.size());
+  for (size_t i = 0; i < out.size(); ++i) ASSERT_EQ(out[i], ref.xyz[i]) << "centroid " << i;
 }
 
 // A point whose voxel index does not fit (|x| / voxel > 1e18) is a usage error naming the first such
