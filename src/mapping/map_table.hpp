@@ -17,24 +17,6 @@
 
 namespace wearmap::detail {
 
-// The inverse of mix64 (splitmix64's finalizer is a bijection of 64-bit values): a caller that keeps
-// the hash of a key keeps the key.
-constexpr uint64_t inverse_mod_2_64(uint64_t a) {  // a odd; Newton: each step doubles the correct bits
-  uint64_t x = a;  // correct to 3 bits (a * a = 1 mod 8)
-  for (int i = 0; i < 5; ++i) x *= 2 - a * x;
-  return x;
-}
-inline uint64_t unmix64(uint64_t h) {
-  constexpr uint64_t kInv1 = inverse_mod_2_64(0xbf58476d1ce4e5b9ULL), kInv2 = inverse_mod_2_64(0x94d049bb133111ebULL);
-  static_assert(kInv1 * 0xbf58476d1ce4e5b9ULL == 1 && kInv2 * 0x94d049bb133111ebULL == 1);
-  h ^= (h >> 31) ^ (h >> 62);
-  h *= kInv2;
-  h ^= (h >> 27) ^ (h >> 54);
-  h *= kInv1;
-  h ^= (h >> 30) ^ (h >> 60);
-  return h;
-}
-
 class MapTable {
  public:
   static constexpr uint32_t kNone = 0xFFFFFFFFu;

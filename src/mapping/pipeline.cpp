@@ -10,8 +10,6 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
-#include <fstream>
-#include <iterator>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -19,6 +17,7 @@
 
 #include "pipeline_queue.hpp"
 #include "run_stages.hpp"
+#include "wearmap/core/atomic_file.hpp"
 #include "wearmap/core/error.hpp"
 #include "wearmap/mapping/health.hpp"
 #include "wearmap/mapping/imu_track.hpp"
@@ -106,8 +105,12 @@ ProcessTimes process_times() {
     p.cpu_s = double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
   // /proc/self/stat: field 22 is the start time in clock ticks after boot. The fields are counted
   // from after the command name (field 2), which is in parentheses and may hold spaces.
-  std::ifstream f("/proc/self/stat");
-  const std::string stat((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  std::string stat;
+  try {
+    stat = read_file("/proc/self/stat");
+  } catch (const Error&) {
+    return p;  // no /proc: wall time unknown
+  }
   const size_t close = stat.rfind(')');
   timespec now{};
   const long tick = sysconf(_SC_CLK_TCK);

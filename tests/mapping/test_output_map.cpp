@@ -9,7 +9,7 @@
 #include <map>
 #include <random>
 
-#include "../../src/mapping/map_table.hpp"
+#include "../../src/mapping/voxel_hash.hpp"
 #include "wearmap/mapping/voxel_map.hpp"
 
 using namespace wearmap;
