@@ -44,7 +44,7 @@ class MapTable {
 
   // Room for n keys in total without growing.
   void reserve(size_t n) {
-    if (100 * n <= load_pct_ * cap_) return;
+    if (100 * n <= load_pct_ * cap_) return commit_next(n);
     unsigned bits = cap_ == 0 ? 10 : bits_ + 1;
     while (100 * n > load_pct_ * (size_t{1} << bits)) ++bits;
     grow(bits);
@@ -70,17 +70,34 @@ class MapTable {
   }
 
   size_t size() const { return size_; }
-  size_t memory_bytes() const { return cap_ * sizeof(uint64_t); }
+  size_t memory_bytes() const { return cap_ * sizeof(uint64_t) + next_committed_; }
 
  private:
   static constexpr uint64_t kEmpty = 0;  // an entry is (fingerprint << 32) | (slot + 1)
   static uint32_t slot_of(uint64_t e) { return static_cast<uint32_t>(e) - 1; }
   size_t home(uint32_t fp) const { return fp >> shift_; }  // the fingerprint's top bits
 
+  // Over the last 1/8 of the growth before a grow, the next (twice as large) table is allocated and
+  // its pages committed in proportion to n. Committing fresh pages is most of a grow's cost on this
+  // project's VM (the page clearing: ~0.6 GB/s), and the grow stops the map thread while the
+  // pipeline's queues fill and the other stages wait: 65 s walk, the 4 M -> 8 M grow took 155 ms
+  // with one core idle. Spread, the same clearing runs beside the other stages. The memory is at most
+  // what the grow itself takes (both tables), only earlier.
+  void commit_next(size_t n) {
+    const size_t limit = load_pct_ * cap_ / 100, start = limit - limit / 8;
+    if (cap_ == 0 || n <= start || bits_ >= 32) return;
+    const size_t bytes = (cap_ * 2) * sizeof(uint64_t);
+    if (next_.bytes() != bytes) next_ = ZeroedBuffer(bytes), next_committed_ = 0;
+    const size_t want = static_cast<size_t>(static_cast<double>(bytes) * double(n - start) / double(limit - start));
+    if (want > next_committed_) next_.commit(next_committed_, want), next_committed_ = want;
+  }
+
   void grow(unsigned bits) {
     const size_t cap = size_t{1} << bits, mask = cap - 1;
     const unsigned shift = 32 - bits;
-    ZeroedBuffer buf(cap * sizeof(uint64_t));
+    ZeroedBuffer buf = next_.bytes() == cap * sizeof(uint64_t) ? std::move(next_) : ZeroedBuffer(cap * sizeof(uint64_t));
+    next_ = ZeroedBuffer();
+    next_committed_ = 0;
     uint64_t* fresh = static_cast<uint64_t*>(buf.data());
     for (size_t j = 0; j < cap_; ++j) {
       const uint64_t e = entries_[j];
@@ -99,6 +116,8 @@ class MapTable {
 
   size_t load_pct_;
   ZeroedBuffer buf_;
+  ZeroedBuffer next_;  // the next grow's table, being committed (commit_next)
+  size_t next_committed_ = 0;
   uint64_t* entries_ = nullptr;
   size_t cap_ = 0, size_ = 0, mask_ = 0;
   unsigned bits_ = 0, shift_ = 32;

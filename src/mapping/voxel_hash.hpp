@@ -9,6 +9,7 @@
 #include <sys/mman.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -81,6 +82,12 @@ class ZeroedBuffer {
   }
   void* data() const { return data_; }
   size_t bytes() const { return bytes_; }
+  // Commits the pages of [from, to) by writing a zero into each (a first touch: the page fault that
+  // clears the page, 2 MB at a time with huge pages); for memory that is still all zero.
+  void commit(size_t from, size_t to) const {
+    volatile char* p = static_cast<char*>(data_);
+    for (size_t o = from; o < std::min(to, bytes_); o += 4096) p[o] = 0;
+  }
 
  private:
   void release() {

@@ -8,7 +8,9 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <unordered_map>
 
+#include "../../src/mapping/map_table.hpp"
 #include "../../src/mapping/voxel_hash.hpp"
 #include "wearmap/mapping/voxel_map.hpp"
 
@@ -153,4 +155,44 @@ TEST(OutputMap, HashOfTheKeyIsInvertible) {
   std::vector<uint64_t> keys = {0, 1, ~uint64_t{0}, uint64_t{1} << 63, 0x7FFFFFFFFFFFFFFFULL};
   for (int i = 0; i < 100000; ++i) keys.push_back(rng());
   for (uint64_t k : keys) ASSERT_EQ(detail::unmix64(detail::mix64(k)), k) << k;
+}
+
+// The key -> slot table through many grows, each prepared by committing the next table over the
+// last 1/8 of the growth (MapTable::commit_next): every key keeps its slot, none is lost or doubled.
+TEST(OutputMap, TableKeepsEverySlotThroughPreparedGrows) {
+  detail::MapTable table(75);
+  std::mt19937_64 rng(9);
+  std::vector<uint64_t> keys;
+  std::unordered_map<uint64_t, uint32_t> truth;
+  const auto key_of = [&keys](uint32_t slot) { return keys[slot]; };
+  size_t committed_seen = 0;
+  for (int batch = 0; batch < 60; ++batch) {
+    table.reserve(table.size() + 20000);
+    // The table's own bytes are a power of two; more are the next table's committed pages.
+    const size_t bytes = table.memory_bytes();
+    if ((bytes & (bytes - 1)) != 0) ++committed_seen;
+    for (int i = 0; i < 20000; ++i) {
+      // Half the lookups are keys inserted before (an earlier batch or this one).
+      const uint64_t k = (i % 2 && !keys.empty()) ? keys[rng() % keys.size()] : rng() >> 20;
+      bool inserted = false;
+      const uint32_t slot = table.find_or_insert(k, detail::mix64(k), static_cast<uint32_t>(keys.size()), key_of, &inserted);
+      const auto it = truth.find(k);
+      if (it == truth.end()) {
+        ASSERT_TRUE(inserted);
+        ASSERT_EQ(slot, keys.size());
+        truth.emplace(k, slot);
+        keys.push_back(k);
+      } else {
+        ASSERT_FALSE(inserted);
+        ASSERT_EQ(slot, it->second);
+      }
+    }
+  }
+  EXPECT_EQ(table.size(), truth.size());
+  EXPECT_GT(committed_seen, 0u);  // the next table was being committed in some batches
+  for (const auto& [k, slot] : truth) {
+    bool inserted = true;
+    ASSERT_EQ(table.find_or_insert(k, detail::mix64(k), 0, key_of, &inserted), slot);
+    ASSERT_FALSE(inserted);
+  }
 }
