@@ -39,15 +39,24 @@ Eigen::Isometry3d imu_aided_pose(const Trajectory& trajectory, const ImuTrack& i
   return ImuAidedPoses(trajectory, imu)(t);
 }
 
+void MapBuilder::emit(const std::vector<Eigen::Vector3d>& world, std::vector<float> intensity, uint32_t sweep_index) {
+  Batch& b = out_.back();
+  batcher_.prepare(world, b);
+  b.intensity = std::move(intensity);
+  b.sweep = sweep_index;
+}
+
 void MapBuilder::add_registered(const PointCloud& body, const Eigen::Isometry3d& T, double t_sweep,
                                 uint32_t sweep_index) {
+  if (body.empty()) return;
   buf_.resize(body.size());
-  times_.resize(body.size());
+  std::vector<double>& times = out_.emplace_back().time_s;
+  times.resize(body.size());
   for (size_t i = 0; i < body.size(); ++i) {
     buf_[i] = T * body.xyz[i];
-    times_[i] = t_sweep + (body.has_time() ? body.time[i] : 0.0);
+    times[i] = t_sweep + (body.has_time() ? body.time[i] : 0.0);
   }
-  map_.add(buf_, body.intensity, times_, sweep_index);
+  emit(buf_, body.intensity, sweep_index);
 }
 
 void MapBuilder::queue_secondary(PointCloud body, double t_sweep, double duration_s) {
@@ -87,9 +96,12 @@ void MapBuilder::flush(const Trajectory& traj, const std::vector<uint32_t>& pose
       const Eigen::Isometry3d T = imu_ ? imu_aided_pose(traj, *imu_, tm) : traj.at(tm, true);
       for (auto& q : c.xyz) q = T * q;
     }
-    times_.resize(c.size());
-    for (size_t i = 0; i < c.size(); ++i) times_[i] = p.t + (c.has_time() ? c.time[i] : 0.0);
-    map_.add(c.xyz, c.intensity, times_, sweep_index);
+    if (!c.empty()) {
+      std::vector<double>& times = out_.emplace_back().time_s;
+      times.resize(c.size());
+      for (size_t i = 0; i < c.size(); ++i) times[i] = p.t + (c.has_time() ? c.time[i] : 0.0);
+      emit(c.xyz, std::move(c.intensity), sweep_index);
+    }
     ++merged_;
     queue_.pop_front();
   }

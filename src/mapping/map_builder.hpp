@@ -36,11 +36,14 @@ class ImuAidedPoses {
   Eigen::Quaterniond qa_, imu_a_inv_, mismatch_;
 };
 
+// Places the sweeps in the world frame and hands them on as batches for the output map
+// (CentroidVoxelMap::add(batch), which may run on another thread: the pipeline's map thread).
 class MapBuilder {
  public:
+  using Batch = CentroidVoxelMap::Batch;
   // imu: when not null (and not empty), places the other LiDARs' points with imu_aided_pose.
   MapBuilder(double voxel_m, bool per_point_time, const ImuTrack* imu = nullptr)
-      : map_(voxel_m), per_point_time_(per_point_time), imu_(imu && !imu->empty() ? imu : nullptr) {}
+      : batcher_(voxel_m), per_point_time_(per_point_time), imu_(imu && !imu->empty() ? imu : nullptr) {}
 
   // body: deskewed sweep in the body frame at t_ref; point times relative to t_sweep.
   void add_registered(const PointCloud& body, const Eigen::Isometry3d& T_world_body, double t_sweep,
@@ -55,23 +58,24 @@ class MapBuilder {
   size_t secondary_merged() const { return merged_; }
   size_t secondary_dropped() const { return dropped_; }
   size_t pending() const { return queue_.size(); }
-  const CentroidVoxelMap& map() const { return map_; }
-  // The map as a point cloud; the voxel map is emptied (its memory freed).
-  PointCloud take_cloud() { return map_.take_cloud(); }
+  // The batches made so far and not yet taken, in order (the caller moves them out).
+  std::vector<Batch>& batches() { return out_; }
 
  private:
   struct Pending {
     PointCloud body;
     double t = 0.0, duration = 0.0;
   };
-  CentroidVoxelMap map_;
+  void emit(const std::vector<Eigen::Vector3d>& world, std::vector<float> intensity, uint32_t sweep_index);
+
+  CentroidVoxelMap::Batcher batcher_;
+  std::vector<Batch> out_;
   bool per_point_time_;
   const ImuTrack* imu_;
   std::deque<Pending> queue_;
   std::vector<std::pair<double, double>> rejected_;
   size_t merged_ = 0, dropped_ = 0;
   std::vector<Eigen::Vector3d> buf_;
-  std::vector<double> times_;
 };
 
 }  // namespace wearmap

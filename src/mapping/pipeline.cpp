@@ -146,18 +146,21 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   std::optional<Odometry> odometry;
   std::optional<RunBackend> backend;
   detail::BoundedQueue<PreparedSweep> read_queue(2);
-  using Item = std::shared_ptr<BackendItem>;  // shared by the evaluation and the map stage
-  detail::BoundedQueue<Item> eval_queue(3), map_queue(3);
+  // The odometry's items go to the evaluation thread, which also places the sweeps (RunBackend);
+  // its map batches go to the map thread (2 a sweep with two LiDARs).
+  detail::BoundedQueue<BackendItem> eval_queue(3);
+  detail::BoundedQueue<MapBatch> map_queue(6);
   std::exception_ptr reader_error, eval_error, map_error;
   std::thread reader_thread, eval_thread, map_thread;
   struct Joiner {  // on every exit path: unblock and join the stage threads
     detail::BoundedQueue<PreparedSweep>& rq;
-    detail::BoundedQueue<Item>&eq, &mq;
+    detail::BoundedQueue<BackendItem>& eq;
+    detail::BoundedQueue<MapBatch>& mq;
     std::thread &rt, &et, &mt;
     void join() {
-      eq.close();
-      mq.close();
+      eq.close();  // the evaluation thread drains its queue, then closes the map queue
       if (et.joinable()) et.join();
+      mq.close();
       if (mt.joinable()) mt.join();
       rq.close();  // an interrupted run leaves the reader blocked on a full queue
       if (rt.joinable()) rt.join();
@@ -186,28 +189,45 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
     s = std::move(*o);
     return true;
   };
-  auto rethrow_stage_errors = [&] {
-    if (eval_error) std::rethrow_exception(eval_error);
+  auto rethrow_stage_errors = [&] {  // the map's first: its end stops the evaluation thread too
     if (map_error) std::rethrow_exception(map_error);
+    if (eval_error) std::rethrow_exception(eval_error);
   };
   auto to_backend = [&](BackendItem item) {
     if (!threaded) return backend->process(item);
-    Item shared = std::make_shared<BackendItem>(std::move(item));
-    if (eval_queue.push(shared) && map_queue.push(shared)) return;
+    if (eval_queue.push(std::move(item))) return;
     rethrow_stage_errors();
     throw Error(rec.source.string(), "the evaluation / map stage stopped");
   };
-  // A stage thread: its part of every item in order; on an error it closes its queue, so the
-  // odometry's next push fails and the error is rethrown there.
-  auto stage = [&](detail::BoundedQueue<Item>& q, std::exception_ptr& error, const char* name, auto&& work) {
-    return std::thread([&q, &error, name, work] {
-      name_thread(name);
+  // The stage threads take their items in order. On an error a thread closes its input queue, so
+  // the push into it fails (the odometry's, or the evaluation thread's into the map queue) and
+  // the error is rethrown in the odometry's thread.
+  auto start_stages = [&](RunBackend* b) {
+    eval_thread = std::thread([&, b] {
+      name_thread("wearmap-eval");
       try {
-        while (std::optional<Item> item = q.pop()) work(**item);
+        std::vector<MapBatch> batches;
+        while (std::optional<BackendItem> item = eval_queue.pop()) {
+          b->evaluate(*item);
+          b->place(*item, batches);
+          for (MapBatch& m : batches)
+            if (!map_queue.push(std::move(m))) throw Error(rec.source.string(), "the map stage stopped");
+          batches.clear();
+        }
       } catch (...) {
-        error = std::current_exception();
+        eval_error = std::current_exception();
       }
-      q.close();
+      eval_queue.close();
+      map_queue.close();  // the map thread merges what is queued, then ends
+    });
+    map_thread = std::thread([&, b] {
+      name_thread("wearmap-map");
+      try {
+        while (std::optional<MapBatch> m = map_queue.pop()) b->insert(*m);
+      } catch (...) {
+        map_error = std::current_exception();
+      }
+      map_queue.close();
     });
   };
 
@@ -252,11 +272,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       t_sweep0 = sweep.t_sweep;
       // Beside the registration the back end is one thread; alone it may use them all.
       backend.emplace(c, use_deskew, threaded ? 1 : c.num_threads, use_imu ? &imu : nullptr);
-      if (threaded) {
-        RunBackend* b = &*backend;
-        eval_thread = stage(eval_queue, eval_error, "wearmap-eval", [b](BackendItem& item) { b->evaluate(item); });
-        map_thread = stage(map_queue, map_error, "wearmap-map", [b](BackendItem& item) { b->merge(item); });
-      }
+      if (threaded) start_stages(&*backend);
     }
     const double t_ref = sweep.t_ref;
     fr.t = t_ref;
@@ -311,8 +327,8 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   if (!r.interrupted && !r.trajectory.empty()) last = reader.remaining(r.trajectory.end_time());
   r.stats.secondary_sweeps += last.size();
   backend->finish(std::move(last));
-  r.stats.secondary_skipped = backend->builder().secondary_dropped();
-  r.stats.output_map_memory_mb = backend->builder().map().memory_bytes() / 1048576.0;
+  r.stats.secondary_skipped = backend->secondary_dropped();
+  r.stats.output_map_memory_mb = backend->map_memory_bytes() / 1048576.0;
   r.stats.eval_memory_mb = backend->evaluation_memory_bytes() / 1048576.0;
   r.map = backend->take_map();  // the voxel map is freed: it and the cloud are not both kept
   if (rec.rig.initial_pose)

@@ -93,7 +93,7 @@ std::vector<PreparedSecondary> SweepReader::remaining(double t_end) {
 }
 
 RunBackend::RunBackend(const RunConfig& c, bool use_deskew, int eval_threads, const ImuTrack* imu)
-    : evaluate_(c.evaluate), evaluator_(c, eval_threads), builder_(c.map_voxel_m, use_deskew, imu) {}
+    : evaluate_(c.evaluate), evaluator_(c, eval_threads), builder_(c.map_voxel_m, use_deskew, imu), map_(c.map_voxel_m) {}
 
 void RunBackend::evaluate(const BackendItem& item) {
   if (!item.registered || !evaluate_) return;
@@ -109,7 +109,12 @@ void RunBackend::evaluate(const BackendItem& item) {
   evaluated_.emplace_back(item.frame, bf);
 }
 
-void RunBackend::merge(BackendItem& item) {
+void RunBackend::take_batches(size_t frame, bool timed, std::vector<MapBatch>& out) {
+  for (auto& b : builder_.batches()) out.push_back({frame, timed, std::move(b)});
+  builder_.batches().clear();
+}
+
+void RunBackend::place(BackendItem& item, std::vector<MapBatch>& out) {
   const auto tm = Clock::now();
   const OdometryFrame& f = item.odometry;
   if (item.registered) {
@@ -120,15 +125,27 @@ void RunBackend::merge(BackendItem& item) {
   }
   for (auto& s : item.secondaries) builder_.queue_secondary(std::move(s.body), s.t, s.duration);
   item.secondaries.clear();
-  if (item.registered) {
-    builder_.flush(trajectory_, pose_sweep_, false);
-    merged_.emplace_back(item.frame, ms_since(tm));
-  }
+  if (item.registered) builder_.flush(trajectory_, pose_sweep_, false);
+  take_batches(item.frame, item.registered, out);
+  if (item.registered) placed_ms_.emplace_back(item.frame, ms_since(tm));
+}
+
+void RunBackend::insert(MapBatch& b) {
+  const auto tm = Clock::now();
+  map_.add(b.batch);
+  if (b.timed) inserted_ms_.emplace_back(b.frame, ms_since(tm));
+}
+
+void RunBackend::insert_pending() {
+  for (auto& b : pending_) insert(b);
+  pending_.clear();
 }
 
 void RunBackend::finish(std::vector<PreparedSecondary> secondaries) {
   for (auto& s : secondaries) builder_.queue_secondary(std::move(s.body), s.t, s.duration);
   builder_.flush(trajectory_, pose_sweep_, true);
+  take_batches(0, false, pending_);
+  insert_pending();
 }
 
 void RunBackend::fill(std::vector<FrameRecord>& frames) const {
@@ -140,7 +157,8 @@ void RunBackend::fill(std::vector<FrameRecord>& frames) const {
     f.fitness = b.fitness;
     f.eval_ms = b.eval_ms;
   }
-  for (const auto& [i, ms] : merged_) frames.at(i).map_ms = ms;
+  for (const auto& [i, ms] : placed_ms_) frames.at(i).map_ms += ms;
+  for (const auto& [i, ms] : inserted_ms_) frames.at(i).map_ms += ms;
 }
 
 }  // namespace wearmap

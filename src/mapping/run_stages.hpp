@@ -71,34 +71,51 @@ struct BackendFrame {  // the back end's part of a FrameRecord
   double eval_ms = 0.0, map_ms = 0.0;
 };
 
-// Evaluation and map building are independent of each other too: with threads each has its own
-// (evaluate() and merge() may then run concurrently on the same item: they read the odometry
-// frame, only merge() takes the secondaries).
+// Evaluation and map building are independent of each other too. With threads the work is split
+// over two: evaluate() then place() (the sweeps put in the world frame and made into map batches)
+// on one, insert() (the batches merged into the output map) on the other, so the map's
+// memory-bound merge is a stage of its own and the rest of its work sits beside the evaluation.
+struct MapBatch {  // a batch for the output map and the frame whose place() made it
+  size_t frame = 0;
+  bool timed = false;  // counted in the frame's map_ms (finish()'s batches are not)
+  CentroidVoxelMap::Batch batch;
+};
+
 class RunBackend {
  public:
   // imu: places the other LiDARs' points between the registered poses (MapBuilder); may be null.
   RunBackend(const RunConfig& config, bool use_deskew, int eval_threads, const ImuTrack* imu = nullptr);
-  void process(BackendItem& item) {
+  void process(BackendItem& item) {  // all three steps, serially
     evaluate(item);
-    merge(item);
+    place(item, pending_);
+    insert_pending();
   }
   void evaluate(const BackendItem& item);
-  void merge(BackendItem& item);
-  // The end of the walk: queues the last secondaries and merges everything still pending.
+  // Appends the item's batches to out (its secondaries are taken).
+  void place(BackendItem& item, std::vector<MapBatch>& out);
+  void insert(MapBatch& b);
+  // The end of the walk: queues the last secondaries and merges everything still pending (after
+  // the stages' threads have ended).
   void finish(std::vector<PreparedSecondary> secondaries);
   void fill(std::vector<FrameRecord>& frames) const;  // copies the evaluation + map timings
-  const MapBuilder& builder() const { return builder_; }
+  size_t secondary_dropped() const { return builder_.secondary_dropped(); }
+  size_t map_memory_bytes() const { return map_.memory_bytes(); }
   size_t evaluation_memory_bytes() const { return evaluator_.memory_bytes(); }
-  PointCloud take_map() { return builder_.take_cloud(); }
+  PointCloud take_map() { return map_.take_cloud(); }
 
  private:
+  void insert_pending();
+  void take_batches(size_t frame, bool timed, std::vector<MapBatch>& out);
+
   bool evaluate_;
   SweepEvaluator evaluator_;
   MapBuilder builder_;
+  CentroidVoxelMap map_;
   Trajectory trajectory_;            // the same poses as the odometry's, in order
   std::vector<uint32_t> pose_sweep_;  // sweep index of each trajectory pose
+  std::vector<MapBatch> pending_;     // process() and finish(): made, not yet inserted
   std::vector<std::pair<size_t, BackendFrame>> evaluated_;  // (frame, eval fields)
-  std::vector<std::pair<size_t, double>> merged_;           // (frame, map_ms)
+  std::vector<std::pair<size_t, double>> placed_ms_, inserted_ms_;  // (frame, map_ms parts)
 };
 
 }  // namespace wearmap

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <iterator>
 #include <optional>
+#include <stdexcept>
 #include <type_traits>
 #include <unordered_map>
 
@@ -52,13 +53,15 @@ constexpr size_t kChunkBytes = size_t{kChunk} * (sizeof(Acc) + sizeof(uint32_t))
 static_assert(size_t{kChunk} * sizeof(Acc) >= (size_t{4} << 20), "chunks must take ZeroedBuffer's mmap path");
 
 struct CentroidVoxelMap::Impl {
+  explicit Impl(double voxel) : voxel_m(voxel), batcher(voxel) { packer.inv = 1.0 / voxel; }
+  double voxel_m;
   KeyPacker packer;
   detail::MapTable index{75};  // key -> slot (insertion order); load <= 3/4 (session 4: the 650 s peak)
   std::vector<detail::ZeroedBuffer> chunks;
   size_t count = 0;
   bool has_intensity = false;
-  std::vector<uint64_t> hashes;  // per point of the batch being added: the hash of its voxel key,
-  std::vector<float> offsets;    // its offset from the voxel centre (x, y, z)
+  CentroidVoxelMap::Batcher batcher;  // add(points): the batch of the points being added
+  CentroidVoxelMap::Batch batch;
   // (first slot, sweep) of each add() that appended records with a new sweep index, in slot order.
   std::vector<std::pair<uint32_t, uint32_t>> sweep_starts;
 
@@ -76,36 +79,58 @@ struct CentroidVoxelMap::Impl {
   void prefetch_record(uint32_t slot) const { __builtin_prefetch(&acc(slot)); }
 };
 
-CentroidVoxelMap::CentroidVoxelMap(double voxel_m) : impl_(std::make_unique<Impl>()) {
-  impl_->packer.inv = 1.0 / voxel_m;
-}
+CentroidVoxelMap::CentroidVoxelMap(double voxel_m) : impl_(std::make_unique<Impl>(voxel_m)) {}
 CentroidVoxelMap::~CentroidVoxelMap() = default;
 CentroidVoxelMap::CentroidVoxelMap(CentroidVoxelMap&&) noexcept = default;
 CentroidVoxelMap& CentroidVoxelMap::operator=(CentroidVoxelMap&&) noexcept = default;
 
-void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std::vector<float>& intensity,
-                           const std::vector<double>& time_s, uint32_t sweep) {
-  Impl& m = *impl_;
+void CentroidVoxelMap::Batcher::prepare(const std::vector<Eigen::Vector3d>& points, Batch& out) {
   const size_t n = points.size();
+  out.hashes.resize(n);
+  out.offsets.resize(3 * n);
   if (n == 0) return;
-  if (!intensity.empty()) m.has_intensity = true;
-  if (!m.packer.origin) m.packer.origin = points[0];
-  const Eigen::Vector3d origin = *m.packer.origin;
-  const double inv = m.packer.inv, voxel = 1.0 / inv;
+  if (!has_origin_) origin_ = points[0], has_origin_ = true;
+  out.origin = origin_;
+  const Eigen::Vector3d origin = origin_;
+  const double inv = inv_, voxel = 1.0 / inv;
   // Per point, in one sequential pass: the hash of its voxel key and its offset from the voxel
-  // centre (as float, the type it is summed in), so the memory-bound loop below does little else.
-  m.hashes.resize(n);
-  m.offsets.resize(3 * n);
+  // centre (as float, the type it is summed in), so the memory-bound loop of add() does little else.
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d q = (points[i] - origin) * inv;
     const uint64_t k = KeyPacker::pack(floor_i64(q.x()), floor_i64(q.y()), floor_i64(q.z()));
-    m.hashes[i] = detail::mix64(k);
+    out.hashes[i] = detail::mix64(k);
     // point - voxel centre, from the integer voxel coordinates of the key
     const Eigen::Vector3d off = (points[i] - origin) - (KeyPacker::unpack(k).array() + 0.5).matrix() * voxel;
-    m.offsets[3 * i] = static_cast<float>(off.x());
-    m.offsets[3 * i + 1] = static_cast<float>(off.y());
-    m.offsets[3 * i + 2] = static_cast<float>(off.z());
+    out.offsets[3 * i] = static_cast<float>(off.x());
+    out.offsets[3 * i + 1] = static_cast<float>(off.y());
+    out.offsets[3 * i + 2] = static_cast<float>(off.z());
   }
+}
+
+void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std::vector<float>& intensity,
+                           const std::vector<double>& time_s, uint32_t sweep) {
+  Impl& m = *impl_;
+  if (points.empty()) return;
+  m.batcher.prepare(points, m.batch);
+  m.batch.intensity = intensity;
+  m.batch.time_s = time_s;
+  m.batch.sweep = sweep;
+  add(m.batch);
+}
+
+void CentroidVoxelMap::add(const Batch& batch) {
+  Impl& m = *impl_;
+  const size_t n = batch.size();
+  if (n == 0) return;
+  if (batch.offsets.size() != 3 * n || batch.time_s.size() != n || (!batch.intensity.empty() && batch.intensity.size() != n))
+    throw std::invalid_argument("CentroidVoxelMap::add: batch sizes differ");
+  if (!m.packer.origin) m.packer.origin = batch.origin;
+  else if (*m.packer.origin != batch.origin)
+    throw std::invalid_argument("CentroidVoxelMap::add: a batch from another Batcher (key origin differs)");
+  const std::vector<float>& intensity = batch.intensity;
+  const std::vector<double>& time_s = batch.time_s;
+  const uint32_t sweep = batch.sweep;
+  if (!intensity.empty()) m.has_intensity = true;
   m.index.reserve(m.index.size() + n);
   if (m.sweep_starts.empty() || m.sweep_starts.back().second != sweep)
     m.sweep_starts.emplace_back(static_cast<uint32_t>(m.count), sweep);
@@ -123,16 +148,16 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
   constexpr uint32_t kNone = detail::MapTable::kNone;
   uint32_t candidate[kAhead];
   std::fill(std::begin(candidate), std::end(candidate), kNone);
-  for (size_t i = 0; i < std::min(n, kAhead); ++i) m.index.prefetch(m.hashes[i]);
+  for (size_t i = 0; i < std::min(n, kAhead); ++i) m.index.prefetch(batch.hashes[i]);
   const bool with_intensity = !intensity.empty();
   for (size_t i = 0; i < n; ++i) {
-    if (i + kAhead < n) m.index.prefetch(m.hashes[i + kAhead]);
+    if (i + kAhead < n) m.index.prefetch(batch.hashes[i + kAhead]);
     if (i + kPeek < n) {
-      const uint32_t s = m.index.peek(m.hashes[i + kPeek]);
+      const uint32_t s = m.index.peek(batch.hashes[i + kPeek]);
       candidate[(i + kPeek) % kAhead] = s;
       if (s < m.count) m.prefetch_record(s);  // (kNone is not)
     }
-    const uint64_t h = m.hashes[i];
+    const uint64_t h = batch.hashes[i];
     const uint32_t lo = static_cast<uint32_t>(h);
     uint32_t slot = candidate[i % kAhead];
     if (slot == kNone || m.acc(slot).hash_lo != lo) {
@@ -141,9 +166,9 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
       if (inserted) m.append(h);
     }
     Acc& a = m.acc(slot);
-    a.offset_sum[0] += m.offsets[3 * i];
-    a.offset_sum[1] += m.offsets[3 * i + 1];
-    a.offset_sum[2] += m.offsets[3 * i + 2];
+    a.offset_sum[0] += batch.offsets[3 * i];
+    a.offset_sum[1] += batch.offsets[3 * i + 1];
+    a.offset_sum[2] += batch.offsets[3 * i + 2];
     a.time_sum += time_s[i];
     if (with_intensity) a.intensity_sum += intensity[i];
     ++a.count;
@@ -219,8 +244,7 @@ PointCloud CentroidVoxelMap::take_cloud() {
   Impl& m = *impl_;
   PointCloud out;
   m.index = detail::MapTable();
-  m.hashes = {};  // (not `hashes = offsets = {}`: a copy-assignment from an empty vector keeps the capacity)
-  m.offsets = {};
+  m.batch = {};
   // Reserved, not resized: the cloud's pages are committed as it is filled, while the converted
   // chunks are freed, so the map and the cloud are never both whole (the peak is about the larger).
   out.xyz.reserve(m.count);
@@ -244,9 +268,7 @@ PointCloud CentroidVoxelMap::take_cloud() {
                 });
     m.chunks[c] = detail::ZeroedBuffer();
   }
-  const double inv_voxel = m.packer.inv;
-  impl_ = std::make_unique<Impl>();
-  impl_->packer.inv = inv_voxel;
+  impl_ = std::make_unique<Impl>(m.voxel_m);
   return out;
 }
 

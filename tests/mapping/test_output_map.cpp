@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <thread>
 #include <unordered_map>
 
 #include "../../src/mapping/map_table.hpp"
@@ -124,6 +125,25 @@ void expect_bit_identical(const std::vector<Batch>& batches) {
   EXPECT_EQ(t.intensity, c.intensity);
   EXPECT_EQ(t.sweep, c.sweep);
   EXPECT_EQ(map.size(), 0u);
+  // The two-step form (the pipeline's: a Batcher on one thread, add(batch) on another) gives the
+  // same cloud, also into the emptied map.
+  CentroidVoxelMap::Batcher batcher(voxel);
+  std::vector<CentroidVoxelMap::Batch> prepared(batches.size());
+  std::thread prepare([&] {
+    for (size_t k = 0; k < batches.size(); ++k) {
+      batcher.prepare(batches[k].xyz, prepared[k]);
+      prepared[k].intensity = batches[k].intensity;
+      prepared[k].time_s = batches[k].time;
+      prepared[k].sweep = batches[k].sweep;
+    }
+  });
+  prepare.join();
+  for (const auto& b : prepared) map.add(b);
+  const PointCloud two_step = map.cloud();
+  EXPECT_EQ(two_step.xyz, c.xyz);
+  EXPECT_EQ(two_step.time, c.time);
+  EXPECT_EQ(two_step.intensity, c.intensity);
+  EXPECT_EQ(two_step.sweep, c.sweep);
 }
 
 }  // namespace
@@ -195,4 +215,21 @@ TEST(OutputMap, TableKeepsEverySlotThroughPreparedGrows) {
     ASSERT_EQ(table.find_or_insert(k, detail::mix64(k), 0, key_of, &inserted), slot);
     ASSERT_FALSE(inserted);
   }
+}
+
+// Batches must come from the map's one Batcher: another one's keys are relative to another origin.
+TEST(OutputMap, BatchOfAnotherBatcherIsRejected) {
+  CentroidVoxelMap map(0.02);
+  CentroidVoxelMap::Batcher a(0.02), b(0.02);
+  CentroidVoxelMap::Batch first, second;
+  a.prepare({Eigen::Vector3d(1, 2, 3)}, first);
+  first.time_s = {0.0};
+  b.prepare({Eigen::Vector3d(5, 2, 3)}, second);
+  second.time_s = {0.1};
+  map.add(first);
+  EXPECT_THROW(map.add(second), std::invalid_argument);
+  CentroidVoxelMap::Batch bad = first;
+  bad.time_s.clear();
+  EXPECT_THROW(map.add(bad), std::invalid_argument);  // sizes differ
+  EXPECT_EQ(map.size(), 1u);
 }

@@ -22,6 +22,33 @@ class CentroidVoxelMap {
   // points in the map frame; intensity may be empty; time_s absolute (seconds), one per point.
   void add(const std::vector<Eigen::Vector3d>& points, const std::vector<float>& intensity,
            const std::vector<double>& time_s, uint32_t sweep);
+
+  // add() in two steps, which may run on two threads: a Batcher reads the points (per point, the
+  // hash of its voxel key and its offset from the voxel centre: the part of add() that needs no map),
+  // add(batch) merges them. The batches of one map must come from one Batcher, in order; the result
+  // is bit-identical to add() of the same points.
+  struct Batch {
+    Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // of the voxel keys: the Batcher's first point
+    std::vector<uint64_t> hashes;                       // per point
+    std::vector<float> offsets;                         // per point: x, y, z
+    std::vector<float> intensity;                       // empty, or per point
+    std::vector<double> time_s;                         // per point (absolute)
+    uint32_t sweep = 0;
+    size_t size() const { return hashes.size(); }
+  };
+  class Batcher {
+   public:
+    explicit Batcher(double voxel_m) : inv_(1.0 / voxel_m) {}
+    // Fills out's origin, hashes and offsets (resized; out's other fields are the caller's).
+    void prepare(const std::vector<Eigen::Vector3d>& points, Batch& out);
+
+   private:
+    double inv_;
+    bool has_origin_ = false;
+    Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  };
+  void add(const Batch& batch);
+
   size_t size() const;
   size_t memory_bytes() const;
   PointCloud cloud() const;  // deterministic order (first insertion)
