@@ -139,8 +139,9 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   const double rate0 = !rec.rig.lidars.empty() && rec.rig.lidars[0].rate_hz > 0 ? rec.rig.lidars[0].rate_hz : 10.0;
 
   // Stages (run_stages.hpp): reading + preparing ahead -> odometry (this thread) -> evaluation +
-  // output map behind. With num_threads >= 2 the first and last run on their own threads, linked by
-  // bounded queues; every stage handles the sweeps in order, so the results are the serial ones.
+  // placing the sweeps in the world -> merging them into the output map. With num_threads >= 2 all
+  // but the odometry run on their own threads, linked by bounded queues; every stage handles the
+  // sweeps in order, so the results are the serial ones.
   const bool threaded = c.num_threads >= 2;
   SweepReader reader(rec, c);
   std::optional<Odometry> odometry;

@@ -1,10 +1,11 @@
 #pragma once
-// Internal to the mapping part: the two stages of `wearmap run` around the odometry, each run on its
-// own thread when num_threads >= 2 (pipeline.cpp wires them with bounded queues):
+// Internal to the mapping part: the stages of `wearmap run` around the odometry, on their own
+// threads when num_threads >= 2 (pipeline.cpp wires them with bounded queues):
 //   SweepReader  reads + prepares the next primary sweep and the other LiDARs' sweeps up to its
 //                middle (reading ahead of the registration);
-//   RunBackend   evaluates each registered sweep and merges it (and the other LiDARs' sweeps) into
-//                the output map, behind the registration: neither feeds back into the odometry.
+//   RunBackend   evaluates each registered sweep and places it (and the other LiDARs' sweeps) in
+//                the world as map batches (one thread), then merges the batches into the output
+//                map (another), behind the registration: neither feeds back into the odometry.
 // Both work in sweep order on their own state, so the results do not depend on the threading.
 #include <optional>
 #include <string>
