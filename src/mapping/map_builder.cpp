@@ -48,15 +48,18 @@ void MapBuilder::emit(const std::vector<Eigen::Vector3d>& world, std::vector<flo
 
 void MapBuilder::add_registered(const PointCloud& body, const Eigen::Isometry3d& T, double t_sweep,
                                 uint32_t sweep_index) {
-  if (body.empty()) return;
   buf_.resize(body.size());
+  for (size_t i = 0; i < body.size(); ++i) buf_[i] = T * body.xyz[i];
+  add_registered(body, buf_, t_sweep, sweep_index);
+}
+
+void MapBuilder::add_registered(const PointCloud& body, const std::vector<Eigen::Vector3d>& world, double t_sweep,
+                                uint32_t sweep_index) {
+  if (body.empty()) return;
   std::vector<double>& times = out_.emplace_back().time_s;
   times.resize(body.size());
-  for (size_t i = 0; i < body.size(); ++i) {
-    buf_[i] = T * body.xyz[i];
-    times[i] = t_sweep + (body.has_time() ? body.time[i] : 0.0);
-  }
-  emit(buf_, body.intensity, sweep_index);
+  for (size_t i = 0; i < body.size(); ++i) times[i] = t_sweep + (body.has_time() ? body.time[i] : 0.0);
+  emit(world, body.intensity, sweep_index);
 }
 
 void MapBuilder::queue_secondary(PointCloud body, double t_sweep, double duration_s) {

@@ -48,6 +48,9 @@ class MapBuilder {
   // body: deskewed sweep in the body frame at t_ref; point times relative to t_sweep.
   void add_registered(const PointCloud& body, const Eigen::Isometry3d& T_world_body, double t_sweep,
                       uint32_t sweep_index);
+  // The same with the body's points already moved: world[i] = T_world_body * body.xyz[i].
+  void add_registered(const PointCloud& body, const std::vector<Eigen::Vector3d>& world, double t_sweep,
+                      uint32_t sweep_index);
   // A prepared (body-frame) sweep of another LiDAR starting at t_sweep, lasting duration_s.
   void queue_secondary(PointCloud body, double t_sweep, double duration_s);
   // Merges the queued sweeps the trajectory covers (all of them when final, extrapolating at most

@@ -120,7 +120,10 @@ void RunBackend::place(BackendItem& item, std::vector<MapBatch>& out) {
   if (item.registered) {
     trajectory_.push_back(item.t_ref, f.T_world_body);
     pose_sweep_.push_back(item.index);
-    if (f.added_to_map) builder_.add_registered(f.deskewed_body, f.T_world_body, item.t_sweep, item.index);
+    // The evaluation has moved the sweep into the world already (the same arithmetic: R p + t).
+    const std::vector<Eigen::Vector3d>* world = evaluator_.world_points(f);
+    if (f.added_to_map && world) builder_.add_registered(f.deskewed_body, *world, item.t_sweep, item.index);
+    else if (f.added_to_map) builder_.add_registered(f.deskewed_body, f.T_world_body, item.t_sweep, item.index);
     else builder_.reject_interval(item.t_sweep, item.t_sweep + item.duration);
   }
   for (auto& s : item.secondaries) builder_.queue_secondary(std::move(s.body), s.t, s.duration);

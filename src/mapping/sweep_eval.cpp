@@ -26,6 +26,7 @@ SweepEvaluator::SweepEvaluator(const RunConfig& c, int num_threads)
       prev_(kPrevCellM) {}
 
 void SweepEvaluator::evaluate(const OdometryFrame& f, FrameRecord& rec) {
+  world_of_ = nullptr;
   std::vector<Eigen::Vector3d>& aligned = aligned_;
   aligned.resize(f.points_body.size());
   for (size_t i = 0; i < aligned.size(); ++i) aligned[i] = f.T_world_body * f.points_body[i];
@@ -58,6 +59,7 @@ void SweepEvaluator::evaluate(const OdometryFrame& f, FrameRecord& rec) {
   const std::vector<Eigen::Vector3d>& body = f.deskewed_body.xyz;
   raw_world_.resize(body.size());
   for (size_t i = 0; i < body.size(); ++i) raw_world_[i] = R * body[i] + t;
+  world_of_ = &f.deskewed_body;
   voxel_downsample_xyz(raw_world_, config_.eval_voxel_m, world_);
   prev_.assign(world_);
   if (to_map_) map_.add(world_);

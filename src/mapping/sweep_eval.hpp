@@ -26,6 +26,11 @@ class SweepEvaluator {
   // Fills rmse_m, rmse_prev_m, inlier_rmse_m, fitness, then stores this sweep as a fixed cloud.
   void evaluate(const OdometryFrame& frame, FrameRecord& record);
   size_t memory_bytes() const { return map_.memory_bytes() + prev_.memory_bytes(); }
+  // The world positions of frame's deskewed_body (T_world_body * p) when the last evaluate() was of
+  // this frame and computed them (a sweep added to the map), else null.
+  const std::vector<Eigen::Vector3d>* world_points(const OdometryFrame& frame) const {
+    return world_of_ == &frame.deskewed_body ? &raw_world_ : nullptr;
+  }
 
  private:
   RunConfig config_;
@@ -36,6 +41,7 @@ class SweepEvaluator {
   // Working buffers, reused sweep after sweep (no page faults on fresh memory per sweep).
   std::vector<Eigen::Vector3d> aligned_, raw_world_, world_;
   std::vector<double> d2_;
+  const PointCloud* world_of_ = nullptr;  // the cloud raw_world_ holds
 };
 
 }  // namespace wearmap
