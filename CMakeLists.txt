@@ -28,7 +28,11 @@ if(WEARMAP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(WEARMAP_NATIVE)
+  # The NDT kernel's target_clones are redundant then, and g++ 12 crashes on them with
+  # -march=native (internal compiler error in ndt_factor.cpp). (On AVX-512 CPUs g++ 12 warns
+  # -Wmaybe-uninitialized inside its own intrinsics headers, through Eigen: not this code.)
   add_compile_options(-march=native)
+  add_compile_definitions(WEARMAP_NO_CLONES)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
