@@ -169,6 +169,31 @@ void map_build(benchmark::State& state) {
 }
 
 void BM_MapAdd_Current(benchmark::State& state) { map_build<CentroidVoxelMap>(state); }
+
+// The pipeline's split (session 8): the batches are prepared outside the timing (the evaluation
+// thread's part), only add(batch) is timed (the map thread's part).
+void BM_MapAdd_MergeOnly(benchmark::State& state) {
+  const auto& sweeps = world_sweeps(static_cast<double>(state.range(0)));
+  std::vector<CentroidVoxelMap::Batch> batches(sweeps.size());
+  CentroidVoxelMap::Batcher batcher(0.02);
+  for (size_t k = 0; k < sweeps.size(); ++k) {
+    batcher.prepare(sweeps[k].xyz, batches[k]);
+    batches[k].intensity = sweeps[k].intensity;
+    batches[k].time_s = sweeps[k].time;
+    batches[k].sweep = static_cast<uint32_t>(k / 2);
+  }
+  size_t voxels = 0;
+  for (auto _ : state) {
+    CentroidVoxelMap map(0.02);
+    for (const auto& b : batches) map.add(b);
+    voxels = map.size();
+    benchmark::DoNotOptimize(voxels);
+  }
+  state.counters["voxels"] = static_cast<double>(voxels);
+  state.counters["s_per_sweep"] = benchmark::Counter(static_cast<double>(sweeps.size()) / 2.0,
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
 void BM_MapAdd_HashBaseline(benchmark::State& state) { map_build<BaselineMap<detail::SlotTable, 4u << 20, 50>>(state); }
 void BM_MapAdd_Session4(benchmark::State& state) { map_build<BaselineMap<detail::SlotTable, 8u << 20, 75>>(state); }
 void BM_MapAdd_Session6(benchmark::State& state) { map_build<BaselineMap<detail::MapTable, 8u << 20, 75>>(state); }
@@ -207,6 +232,7 @@ void BM_MapAdd_Lookups(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_MapAdd_Current)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_MapAdd_MergeOnly)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_MapAdd_HashBaseline)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_MapAdd_Session4)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_MapAdd_Session6)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
