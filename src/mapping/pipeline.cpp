@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
-#include <memory>
 #include <optional>
 #include <sstream>
 #include <thread>
