@@ -8,26 +8,10 @@
 namespace wearmap::detail {
 namespace {
 
-// std::floor without the libm call (a PLT call without SSE4.1; three per point and per query):
-// exact for |x| < 2^62, where the truncation is exact; beyond, std::floor. The correction for
-// negative non-integers as an integer subtraction, without a branch: coordinates relative to the
-// grid's first point are negative about half the time, and that branch mispredicted on nearly as
-// many points and queries (callgrind --branch-sim). The same values: below 2^53 i - 1 converts
-// exactly, above it x is an integer and nothing is subtracted.
-inline double floor_fast(double x) {
-  if (!(std::abs(x) < 4e18)) return std::floor(x);
-  const int64_t i = static_cast<int64_t>(x);
-  return static_cast<double>(i - (static_cast<double>(i) > x));
-}
-
-// KeyPacker::key (the cell of p relative to the origin, set by the first point) with floor_fast:
-// the same cells.
-inline uint64_t key_of_point(KeyPacker& k, const Eigen::Vector3d& p) {
-  if (!k.origin) k.origin = p;
-  const Eigen::Vector3d q = (p - *k.origin) * k.inv;
-  return KeyPacker::pack(static_cast<int64_t>(floor_fast(q.x())), static_cast<int64_t>(floor_fast(q.y())),
-                         static_cast<int64_t>(floor_fast(q.z())));
-}
+// std::floor without the libm call (a PLT call without SSE4.1), as a double: floor_i64 (branch-free
+// below 4e18; coordinates relative to the grid's first point are negative about half the time, and
+// a branch there mispredicted on nearly as many queries: callgrind --branch-sim), std::floor beyond.
+inline double floor_fast(double x) { return std::abs(x) < 4e18 ? static_cast<double>(floor_i64(x)) : std::floor(x); }
 
 }  // namespace
 
@@ -97,7 +81,7 @@ void NnGrid::assign(const std::vector<Eigen::Vector3d>& points) {
   cell_of_.resize(points.size());
   RecentCells recent;
   for (size_t i = 0; i < points.size(); ++i) {
-    const uint32_t slot = recent.slot(key_of_point(cells_keys_, points[i]), *this);
+    const uint32_t slot = recent.slot(cells_keys_.key(points[i]), *this);
     cell_of_[i] = slot;
     ++cells_[slot].n;
   }
@@ -154,7 +138,7 @@ void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
     if (dedup_) {
       voxels_.reserve_more(nb);  // insert_hashed needs the room
       for (size_t j = 0; j < nb; ++j) {
-        vkey[j] = key_of_point(voxel_keys_, points[b0 + j]);
+        vkey[j] = voxel_keys_.key(points[b0 + j]);
         vhash[j] = VoxelBlockSet::hash_of(vkey[j]);
         voxels_.prefetch(vhash[j]);
       }
@@ -164,7 +148,7 @@ void NnGrid::add(const std::vector<Eigen::Vector3d>& points) {
       if (dedup_) {
         if (!voxels_.insert_hashed(vkey[j], vhash[j])) continue;  // the voxel has its first point
       }
-      const uint64_t ck = key_of_point(cells_keys_, p);
+      const uint64_t ck = cells_keys_.key(p);
       const uint32_t slot = recent.slot(ck, *this);
       Cell& cell = cells_[slot];
       const Eigen::Vector3f v = (p - *cells_keys_.origin).cast<float>();

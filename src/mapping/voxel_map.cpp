@@ -60,7 +60,7 @@ struct CentroidVoxelMap::Impl {
   std::vector<detail::ZeroedBuffer> chunks;
   size_t count = 0;
   bool has_intensity = false;
-  CentroidVoxelMap::Batcher batcher;  // add(points): the batch of the points being added
+  CentroidVoxelMap::Batcher batcher;  // add(points): the hashes and offsets of the points being added
   CentroidVoxelMap::Batch batch;
   // (first slot, sweep) of each add() that appended records with a new sweep index, in slot order.
   std::vector<std::pair<uint32_t, uint32_t>> sweep_starts;
@@ -77,6 +77,9 @@ struct CentroidVoxelMap::Impl {
     hash_tops(chunks[slot / kChunk])[slot % kChunk] = static_cast<uint32_t>(hash >> 32);
   }
   void prefetch_record(uint32_t slot) const { __builtin_prefetch(&acc(slot)); }
+  // add(): the batch's hashes and offsets, the points' attributes (one per point; intensity may be empty).
+  void merge(const Batch& batch, const std::vector<float>& intensity, const std::vector<double>& time_s,
+             uint32_t sweep);
 };
 
 CentroidVoxelMap::CentroidVoxelMap(double voxel_m) : impl_(std::make_unique<Impl>(voxel_m)) {}
@@ -111,25 +114,22 @@ void CentroidVoxelMap::add(const std::vector<Eigen::Vector3d>& points, const std
                            const std::vector<double>& time_s, uint32_t sweep) {
   Impl& m = *impl_;
   if (points.empty()) return;
-  m.batcher.prepare(points, m.batch);
-  m.batch.intensity = intensity;
-  m.batch.time_s = time_s;
-  m.batch.sweep = sweep;
-  add(m.batch);
+  m.batcher.prepare(points, m.batch);  // the hashes and offsets; the attributes are read in place
+  m.merge(m.batch, intensity, time_s, sweep);
 }
 
-void CentroidVoxelMap::add(const Batch& batch) {
-  Impl& m = *impl_;
+void CentroidVoxelMap::add(const Batch& batch) { impl_->merge(batch, batch.intensity, batch.time_s, batch.sweep); }
+
+void CentroidVoxelMap::Impl::merge(const Batch& batch, const std::vector<float>& intensity,
+                                   const std::vector<double>& time_s, uint32_t sweep) {
+  Impl& m = *this;
   const size_t n = batch.size();
   if (n == 0) return;
-  if (batch.offsets.size() != 3 * n || batch.time_s.size() != n || (!batch.intensity.empty() && batch.intensity.size() != n))
+  if (batch.offsets.size() != 3 * n || time_s.size() != n || (!intensity.empty() && intensity.size() != n))
     throw std::invalid_argument("CentroidVoxelMap::add: batch sizes differ");
   if (!m.packer.origin) m.packer.origin = batch.origin;
   else if (*m.packer.origin != batch.origin)
     throw std::invalid_argument("CentroidVoxelMap::add: a batch from another Batcher (key origin differs)");
-  const std::vector<float>& intensity = batch.intensity;
-  const std::vector<double>& time_s = batch.time_s;
-  const uint32_t sweep = batch.sweep;
   if (!intensity.empty()) m.has_intensity = true;
   m.index.reserve(m.index.size() + n);
   if (m.sweep_starts.empty() || m.sweep_starts.back().second != sweep)
@@ -150,14 +150,19 @@ void CentroidVoxelMap::add(const Batch& batch) {
   std::fill(std::begin(candidate), std::end(candidate), kNone);
   for (size_t i = 0; i < std::min(n, kAhead); ++i) m.index.prefetch(batch.hashes[i]);
   const bool with_intensity = !intensity.empty();
+  // Plain pointers: the accumulating stores below cannot then be taken to change the vectors.
+  const uint64_t* hashes = batch.hashes.data();
+  const float* offsets = batch.offsets.data();
+  const double* times = time_s.data();
+  const float* intensities = intensity.data();
   for (size_t i = 0; i < n; ++i) {
-    if (i + kAhead < n) m.index.prefetch(batch.hashes[i + kAhead]);
+    if (i + kAhead < n) m.index.prefetch(hashes[i + kAhead]);
     if (i + kPeek < n) {
-      const uint32_t s = m.index.peek(batch.hashes[i + kPeek]);
+      const uint32_t s = m.index.peek(hashes[i + kPeek]);
       candidate[(i + kPeek) % kAhead] = s;
       if (s < m.count) m.prefetch_record(s);  // (kNone is not)
     }
-    const uint64_t h = batch.hashes[i];
+    const uint64_t h = hashes[i];
     const uint32_t lo = static_cast<uint32_t>(h);
     uint32_t slot = candidate[i % kAhead];
     if (slot == kNone || m.acc(slot).hash_lo != lo) {
@@ -166,11 +171,11 @@ void CentroidVoxelMap::add(const Batch& batch) {
       if (inserted) m.append(h);
     }
     Acc& a = m.acc(slot);
-    a.offset_sum[0] += batch.offsets[3 * i];
-    a.offset_sum[1] += batch.offsets[3 * i + 1];
-    a.offset_sum[2] += batch.offsets[3 * i + 2];
-    a.time_sum += time_s[i];
-    if (with_intensity) a.intensity_sum += intensity[i];
+    a.offset_sum[0] += offsets[3 * i];
+    a.offset_sum[1] += offsets[3 * i + 1];
+    a.offset_sum[2] += offsets[3 * i + 2];
+    a.time_sum += times[i];
+    if (with_intensity) a.intensity_sum += intensities[i];
     ++a.count;
   }
 }
