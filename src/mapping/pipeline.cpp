@@ -63,7 +63,6 @@ void apply_anchor(RunResult& r, const Eigen::Isometry3d& C) {
   r.trajectory = Trajectory(std::move(poses));
   for (auto& f : r.frames)
     if (f.has_pose) f.T_world_body = C * f.T_world_body;
-  transform_in_place(r.map, C);  // in place: the map is the run's largest object
 }
 
 void summarize(RunResult& r) {
@@ -330,9 +329,12 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   r.stats.secondary_skipped = backend->secondary_dropped();
   r.stats.output_map_memory_mb = backend->map_memory_bytes() / 1048576.0;
   r.stats.eval_memory_mb = backend->evaluation_memory_bytes() / 1048576.0;
-  r.map = backend->take_map();  // the voxel map is freed: it and the cloud are not both kept
-  if (rec.rig.initial_pose)
-    apply_anchor(r, anchor_correction(r.trajectory, *rec.rig.initial_pose, t_sweep0, use_imu ? &imu : nullptr));
+  // The voxel map is freed as the cloud is made (they are not both kept), already moved by the
+  // anchor correction (the map is the run's largest object: no second pass over it).
+  std::optional<Eigen::Isometry3d> anchor;
+  if (rec.rig.initial_pose) anchor = anchor_correction(r.trajectory, *rec.rig.initial_pose, t_sweep0, use_imu ? &imu : nullptr);
+  r.map = backend->take_map(c.num_threads, anchor ? &*anchor : nullptr);
+  if (anchor) apply_anchor(r, *anchor);
   r.stats.map_s = ms_since(tm) / 1000.0;
   r.stats.wall_s = ms_since(wall0) / 1000.0;
   for (const auto& f : r.frames) {

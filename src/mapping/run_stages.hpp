@@ -102,7 +102,9 @@ class RunBackend {
   size_t secondary_dropped() const { return builder_.secondary_dropped(); }
   size_t map_memory_bytes() const { return map_.memory_bytes(); }
   size_t evaluation_memory_bytes() const { return evaluator_.memory_bytes(); }
-  PointCloud take_map() { return map_.take_cloud(); }
+  PointCloud take_map(int num_threads, const Eigen::Isometry3d* T_dst_map) {
+    return map_.take_cloud(num_threads, T_dst_map);
+  }
 
  private:
   void insert_pending();

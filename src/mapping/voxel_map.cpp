@@ -1,9 +1,13 @@
 #include "wearmap/mapping/voxel_map.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <iterator>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 #include <type_traits>
 #include <unordered_map>
 
@@ -245,14 +249,15 @@ PointCloud CentroidVoxelMap::cloud() const {
   return out;
 }
 
-PointCloud CentroidVoxelMap::take_cloud() {
+PointCloud CentroidVoxelMap::take_cloud(int num_threads, const Eigen::Isometry3d* T_dst_map) {
   Impl& m = *impl_;
   PointCloud out;
   m.index = detail::MapTable();
   m.batch = {};
-  // Reserved, not resized: the cloud's pages are committed as it is filled, while the converted
-  // chunks are freed, so the map and the cloud are never both whole (the peak is about the larger).
-  out.xyz.reserve(m.count);
+  // The positions are sized (Eigen's default constructor writes nothing), the attributes reserved:
+  // every page of the cloud is first touched as it is filled, while the converted chunks are freed,
+  // so the map and the cloud are never both whole (the peak is about the larger).
+  out.xyz.resize(m.count);
   out.time.reserve(m.count);
   out.sweep.reserve(m.count);
   if (m.has_intensity) out.intensity.reserve(m.count);
@@ -260,18 +265,60 @@ PointCloud CentroidVoxelMap::take_cloud() {
   detail::advise_huge_pages(out.time.data(), out.time.capacity() * sizeof(double));
   detail::advise_huge_pages(out.sweep.data(), out.sweep.capacity() * sizeof(uint32_t));
   detail::advise_huge_pages(out.intensity.data(), out.intensity.capacity() * sizeof(float));
-  PointFiller filler(m.packer, m.sweep_starts, m.has_intensity);
-  for (size_t c = 0; c < m.chunks.size(); ++c) {
-    const size_t first = c * kChunk;
-    filler.fill(static_cast<const Acc*>(m.chunks[c].data()), Impl::hash_tops(m.chunks[c]),
-                std::min<size_t>(kChunk, m.count - first), first,
-                [&](const Eigen::Vector3d& p, double t, uint32_t sweep, float intensity) {
-                  out.xyz.push_back(p);
-                  out.time.push_back(t);
-                  out.sweep.push_back(sweep);
-                  if (m.has_intensity) out.intensity.push_back(intensity);
-                });
-    m.chunks[c] = detail::ZeroedBuffer();
+  const size_t n_chunks = m.chunks.size();
+  const auto records = [&m](size_t c) { return std::min<size_t>(kChunk, m.count - c * kChunk); };
+  // Positions: transform_in_place's arithmetic (R p + t) on the centroid, when moved.
+  const Eigen::Matrix3d R = T_dst_map ? Eigen::Matrix3d(T_dst_map->linear()) : Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d t = T_dst_map ? Eigen::Vector3d(T_dst_map->translation()) : Eigen::Vector3d::Zero();
+  const auto positions = [&](size_t c) {
+    const Acc* accs = static_cast<const Acc*>(m.chunks[c].data());
+    const uint32_t* tops = Impl::hash_tops(m.chunks[c]);
+    Eigen::Vector3d* xyz = out.xyz.data() + c * kChunk;
+    for (size_t j = 0, n = records(c); j < n; ++j) {
+      const Acc& a = accs[j];
+      const uint64_t key = detail::unmix64((uint64_t{tops[j]} << 32) | a.hash_lo);
+      const Eigen::Vector3d p =
+          m.packer.centre(key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * (1.0 / a.count);
+      xyz[j] = T_dst_map ? Eigen::Vector3d(R * p + t) : p;
+    }
+  };
+  // The attributes; the first sweep from the add() ranges (sweep_starts), walked along.
+  size_t next_start = 0;
+  uint32_t sweep = 0;
+  const auto attributes = [&](size_t c) {
+    const Acc* accs = static_cast<const Acc*>(m.chunks[c].data());
+    for (size_t j = 0, n = records(c); j < n; ++j) {
+      const Acc& a = accs[j];
+      const size_t slot = c * kChunk + j;
+      while (next_start < m.sweep_starts.size() && m.sweep_starts[next_start].first <= slot)
+        sweep = m.sweep_starts[next_start++].second;
+      const double inv = 1.0 / a.count;
+      out.time.push_back(a.time_sum * inv);
+      out.sweep.push_back(sweep);
+      if (m.has_intensity) out.intensity.push_back(static_cast<float>(a.intensity_sum * inv));
+    }
+  };
+  if (num_threads < 2 || n_chunks < 2) {
+    for (size_t c = 0; c < n_chunks; ++c) positions(c), attributes(c), m.chunks[c] = detail::ZeroedBuffer();
+  } else {
+    // Two threads, one the positions and one the attributes of every chunk: each chunk is freed
+    // by the one that finishes it second. (The conversion was ~0.1 s on one core after the 65 s
+    // walk's sweeps, with the other core idle.)
+    std::vector<std::atomic<int>> passes(n_chunks);
+    const auto done = [&](size_t c) {
+      if (passes[c].fetch_add(1) == 1) m.chunks[c] = detail::ZeroedBuffer();
+    };
+    std::exception_ptr error;
+    std::thread helper([&] {
+      try {
+        for (size_t c = 0; c < n_chunks; ++c) attributes(c), done(c);
+      } catch (...) {
+        error = std::current_exception();
+      }
+    });
+    for (size_t c = 0; c < n_chunks; ++c) positions(c), done(c);
+    helper.join();
+    if (error) std::rethrow_exception(error);
   }
   impl_ = std::make_unique<Impl>(m.voxel_m);
   return out;

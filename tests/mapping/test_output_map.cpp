@@ -14,6 +14,7 @@
 #include "../../src/mapping/map_table.hpp"
 #include "../../src/mapping/voxel_hash.hpp"
 #include "wearmap/mapping/voxel_map.hpp"
+#include "wearmap/preprocess/filters.hpp"
 
 using namespace wearmap;
 
@@ -232,4 +233,48 @@ TEST(OutputMap, BatchOfAnotherBatcherIsRejected) {
   bad.time_s.clear();
   EXPECT_THROW(map.add(bad), std::invalid_argument);  // sizes differ
   EXPECT_EQ(map.size(), 1u);
+}
+
+// take_cloud() on two threads (one the positions, one the attributes, the chunks freed by the one
+// that ends second) and with the anchor move folded in: the same cloud as cloud() followed by
+// transform_in_place, bit for bit; on a map of more than two 16 MB record chunks.
+TEST(OutputMap, TakeCloudOnTwoThreadsAndMovedIsBitIdentical) {
+  const auto build = [] {
+    CentroidVoxelMap map(0.02);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> in(0.001, 0.019);
+    for (uint32_t sweep = 0; sweep < 12; ++sweep) {  // ~1.1 M voxels of ~2 points
+      std::vector<Eigen::Vector3d> pts;
+      std::vector<float> intensity;
+      std::vector<double> time;
+      for (int i = 0; i < 200000; ++i) {
+        const int v = static_cast<int>(sweep) * 100000 + i / 2;
+        pts.emplace_back(612345.0 + 0.02 * (v % 100) + in(rng), 5123456.0 + 0.02 * ((v / 100) % 100) + in(rng),
+                         250.0 + 0.02 * (v / 10000) + in(rng));
+        intensity.push_back(static_cast<float>(i % 255));
+        time.push_back(1.7e9 + sweep * 0.1 + i * 1e-6);
+      }
+      map.add(pts, intensity, time, sweep);
+    }
+    return map;
+  };
+  CentroidVoxelMap reference_map = build();
+  ASSERT_GT(reference_map.size(), 2u * 524288u) << "voxels: more than two chunks of records";
+  const PointCloud c = reference_map.cloud();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.1, 0.2, 1.0).normalized()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(-612000.0, -5123000.0, 3.5);
+  PointCloud moved = c;
+  transform_in_place(moved, T);
+  const Eigen::Isometry3d* moves[] = {nullptr, &T};
+  for (int threads : {1, 2}) {
+    for (const Eigen::Isometry3d* move : moves) {
+      CentroidVoxelMap map = build();
+      const PointCloud t = map.take_cloud(threads, move);
+      const PointCloud& want = move ? moved : c;
+      EXPECT_TRUE(t.xyz == want.xyz) << threads << " threads, moved " << (move != nullptr);
+      EXPECT_TRUE(t.time == want.time && t.sweep == want.sweep && t.intensity == want.intensity) << threads;
+      EXPECT_EQ(map.size(), 0u);
+    }
+  }
 }

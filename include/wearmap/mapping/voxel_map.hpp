@@ -2,6 +2,7 @@
 // Streaming point maps keyed by voxel: memory grows with the explored volume, not with the number
 // of sweeps, so raw sweeps never have to be kept.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -52,9 +53,10 @@ class CentroidVoxelMap {
   size_t size() const;
   size_t memory_bytes() const;
   PointCloud cloud() const;  // deterministic order (first insertion)
-  // The same cloud; the map is left empty, its memory freed while the cloud is filled (the peak
-  // is about the larger of the two, not their sum).
-  PointCloud take_cloud();
+  // The same cloud (moved by T_dst_map when given: transform_in_place's arithmetic); the map is
+  // left empty, its memory freed while the cloud is filled (the peak is about the larger of the
+  // two, not their sum). num_threads >= 2: on two threads (the same cloud).
+  PointCloud take_cloud(int num_threads = 1, const Eigen::Isometry3d* T_dst_map = nullptr);
 
  private:
   struct Impl;
