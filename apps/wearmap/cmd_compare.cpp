@@ -23,7 +23,7 @@ struct RunCliOptions {
 extern std::atomic<bool> g_stop;
 void add_run_options(CLI::App& sub, RunCliOptions& o, bool with_mode);
 RunConfig resolve_config(const RunCliOptions& o);
-RecordingOptions recording_options(const RunCliOptions& o);
+RecordingOptions recording_options(const RunCliOptions& o, int num_threads);
 void install_sigint();
 RunOptions progress_options(const std::string& what);
 }  // namespace wearmap::cli
@@ -38,7 +38,7 @@ cli::Runner setup(CLI::App& sub) {
     const RunConfig config = cli::resolve_config(*o);
     if (!std::filesystem::exists(o->input)) throw wearmap::Error(o->input, "input does not exist");
     wearmap::prepare_output_dir(o->out, o->force);
-    const RecordingOptions ropt = cli::recording_options(*o);
+    const RecordingOptions ropt = cli::recording_options(*o, config.num_threads);
     const std::string input = o->input;
     cli::install_sigint();
     const std::vector<CompareRow> rows =

@@ -67,8 +67,9 @@ RunConfig resolve_config(const RunCliOptions& o) {
   return c;
 }
 
-RecordingOptions recording_options(const RunCliOptions& o) {
+RecordingOptions recording_options(const RunCliOptions& o, int num_threads) {
   RecordingOptions r;
+  r.num_threads = num_threads;
   if (!o.rig.empty()) r.rig_path = o.rig;
   if (!o.imu_file.empty()) r.imu_path = o.imu_file;
   return r;
@@ -108,7 +109,7 @@ cli::Runner setup(CLI::App& sub) {
     const RunConfig config = cli::resolve_config(*o);
     if (!std::filesystem::exists(o->input)) throw wearmap::Error(o->input, "input does not exist");
     wearmap::prepare_output_dir(o->out, o->force);
-    Recording rec = open_recording(o->input, cli::recording_options(*o));
+    Recording rec = open_recording(o->input, cli::recording_options(*o, config.num_threads));
     cli::install_sigint();
     // The whole-run evaluation (ATE / RPE, the reference check) runs beside the map writers
     // (write_run_outputs_evaluating), not at the end of run_pipeline.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 
 #include "recording_internal.hpp"
 #include "wearmap/core/error.hpp"
@@ -82,9 +83,16 @@ Recording open_folder(const fs::path& dir, const RecordingOptions& options) {
   }
   rec.rig = kept;
   const fs::path imu = options.imu_path ? *options.imu_path : dir / "imu.csv";
-  if (options.imu_path || fs::exists(imu)) rec.imu = read_imu_csv(imu);
-  if (fs::exists(dir / "groundtruth.tum")) rec.groundtruth = read_tum(dir / "groundtruth.tum");
-  if (fs::exists(dir / "reference.yaml")) rec.reference = read_reference(dir / "reference.yaml");
+  // The truth files are only needed at the end, but read up front so a bad one stops the run
+  // before it starts; beside the IMU file (the startup before the first sweep is read: the 65 s
+  // walk's 2.7 MB imu.csv and 0.9 MB groundtruth.tum took 32 + 18 ms one after the other).
+  const auto read_truth = [&dir, &rec] {
+    if (fs::exists(dir / "groundtruth.tum")) rec.groundtruth = read_tum(dir / "groundtruth.tum");
+    if (fs::exists(dir / "reference.yaml")) rec.reference = read_reference(dir / "reference.yaml");
+  };
+  std::future<void> truth = std::async(options.num_threads >= 2 ? std::launch::async : std::launch::deferred, read_truth);
+  if (options.imu_path || fs::exists(imu)) rec.imu = read_imu_csv(imu);  // (on a throw, ~future waits)
+  truth.get();
   return rec;
 }
 

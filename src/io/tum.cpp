@@ -27,17 +27,17 @@ Trajectory read_tum(const std::filesystem::path& path) {
     ++line_no;
     io::split_ws(line, tok);
     if (tok.empty() || tok[0].front() == '#') continue;
-    const std::string where = p + ":" + std::to_string(line_no);
-    if (tok.size() != 8) throw Error(where, "expected 8 values 't tx ty tz qx qy qz qw', found " + std::to_string(tok.size()));
+    const auto where = [&] { return p + ":" + std::to_string(line_no); };  // for an error only
+    if (tok.size() != 8) throw Error(where(), "expected 8 values 't tx ty tz qx qy qz qw', found " + std::to_string(tok.size()));
     double v[8];
     for (int k = 0; k < 8; ++k)
       if (!io::parse_double(tok[k], v[k]) || !std::isfinite(v[k]))
-        throw Error(where, "'" + std::string(tok[k]) + "' is not a finite number");
+        throw Error(where(), "'" + std::string(tok[k]) + "' is not a finite number");
     if (!poses.empty() && !(v[0] > poses.back().t))
-      throw Error(where, "timestamp " + std::string(tok[0]) + " is not after the previous one (times must increase)");
+      throw Error(where(), "timestamp " + std::string(tok[0]) + " is not after the previous one (times must increase)");
     Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     const double norm = q.norm();
-    if (!(norm > 1e-9)) throw Error(where, "quaternion has zero length");
+    if (!(norm > 1e-9)) throw Error(where(), "quaternion has zero length");
     StampedPose sp;
     sp.t = v[0];
     sp.T.linear() = q.normalized().toRotationMatrix();

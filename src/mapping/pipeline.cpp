@@ -133,7 +133,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   const bool use_imu = c.imu == "on" || (c.imu == "auto" && !rec.imu.empty());
   c.imu = use_imu ? "on" : "off";
   const Eigen::Isometry3d T_body_imu = rec.rig.imu ? rec.rig.imu->T_body_sensor : Eigen::Isometry3d::Identity();
-  const ImuTrack imu(use_imu ? rec.imu : std::vector<ImuSample>{}, T_body_imu, c.imu_fusion_time_constant_s);
+  std::optional<ImuTrack> imu_track;  // built once the reader has started (before the stages' joiner: outlives them)
   const double rate0 = !rec.rig.lidars.empty() && rec.rig.lidars[0].rate_hz > 0 ? rec.rig.lidars[0].rate_hz : 10.0;
 
   // Stages (run_stages.hpp): reading + preparing ahead -> odometry (this thread) -> evaluation +
@@ -178,6 +178,10 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       }
       read_queue.close();
     });
+  // The IMU track (its orientation filter: ~10 ms for the 65 s walk) is built while the first
+  // sweeps are read.
+  const ImuTrack& imu =
+      imu_track.emplace(use_imu ? rec.imu : std::vector<ImuSample>{}, T_body_imu, c.imu_fusion_time_constant_s);
   auto next_sweep = [&](PreparedSweep& s) {
     if (!threaded) return reader.next(s);
     std::optional<PreparedSweep> o = read_queue.pop();

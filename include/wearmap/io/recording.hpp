@@ -36,6 +36,7 @@ struct RecordingOptions {
   int pcap_port = 2368;
   double split_azimuth_deg = 0.0;  // pcap: a sweep starts when the azimuth crosses this
   std::string return_mode = "strongest";  // pcap dual-return data: strongest | last | dual
+  int num_threads = 1;  // >= 2: a dataset's ground truth and reference are read beside its IMU file
 };
 
 struct Recording {
