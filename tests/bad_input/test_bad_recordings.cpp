@@ -97,6 +97,30 @@ TEST_F(BadRecordings, ImuTimesGoBackwards) {
   expect_no_output(dir_ / "o");
 }
 
+// The ground truth and the reference are read beside imu.csv (two threads): their errors still
+// stop the run before it starts, named by file and line; with a bad imu.csv too, the IMU's is told
+// (the same error whatever the threads' timing).
+TEST_F(BadRecordings, BadTruthFilesReadBesideTheImu) {
+  const fs::path d = dataset("truth");
+  spit(d / "imu.csv", imu_csv(0.0, 0.6, 0.01));
+  spit(d / "groundtruth.tum", "0.0 0 0 0 0 0 0 1\n0.1 0 0 0 0 0 zero 1\n");
+  for (const char* threads : {"1", "2"}) {
+    const fs::path out = dir_ / (std::string("o-gt-") + threads);
+    expect_error(cli({"run", d.string(), "--out", out.string(), "--threads", threads}), {"groundtruth.tum:2"});
+    expect_no_output(out);
+  }
+  fs::remove(d / "groundtruth.tum");
+  spit(d / "reference.yaml", "distances:\n  - name: [not, a, name]\n");
+  expect_error(cli({"run", d.string(), "--out", (dir_ / "o-ref").string()}), {"reference.yaml"});
+  expect_no_output(dir_ / "o-ref");
+  spit(d / "groundtruth.tum", "0.0 0 0 0 0 0 0 1\n0.1 0 0 0 0 0 zero 1\n");
+  spit(d / "imu.csv", "t,qw,qx,qy,qz\n0.0,1,0,0,0\n0.2,1,0,0,0\n0.1,1,0,0,0\n");
+  for (int k = 0; k < 3; ++k) {
+    expect_error(cli({"run", d.string(), "--out", (dir_ / "o-both").string()}), {"imu.csv:4"});
+    expect_no_output(dir_ / "o-both");
+  }
+}
+
 TEST_F(BadRecordings, ImuDoesNotCoverTheSweeps) {
   const fs::path d = dataset("imu-short");
   spit(d / "imu.csv", imu_csv(5.0, 6.0, 0.01));  // starts after the last sweep
