@@ -11,7 +11,8 @@
 //  - BM_Prepare_*: the odometry's deskew + 0.2 m centroids of a sweep, positions only into reused
 //    buffers vs the whole-cloud deskew() + voxel_downsample() it replaced;
 //  - BM_Pipeline: `run_pipeline` end to end (reading, preparing, deskewing, NDT scan-to-map with
-//    IMU, evaluation, both LiDARs into the 2 cm map; outputs are not written) with 1 and 2 threads.
+//    IMU, evaluation, both LiDARs into the 2 cm map; outputs are not written) with 1 and 2 threads,
+//    and with the horizontal LiDAR alone (one VLP-16 stream).
 // Sweeps are those of a simulated walk placed at their ground-truth pose (the mapping input of a
 // perfect registration). Datasets are simulated once into $TMPDIR/wearmap_bench_walk_<seconds>.
 #include <benchmark/benchmark.h>
@@ -299,6 +300,7 @@ void BM_Pipeline(benchmark::State& state) {
   double ms_per_sweep = 0, rt = 0, rss = 0, reg_ms = 0, reg_cpu_ms = 0, eval_ms = 0, read_ms = 0, map_ms = 0;
   for (auto _ : state) {
     Recording rec = open_recording(dir);
+    if (state.range(2) == 1) rec.lidars.resize(1), rec.rig.lidars.resize(1);  // the horizontal VLP-16 alone
     const RunResult r = run_pipeline(rec, config);
     ms_per_sweep = 1000.0 * r.stats.wall_s / r.stats.sweeps;
     reg_ms = 1000.0 * r.stats.registration_s / r.stats.sweeps;
@@ -330,7 +332,14 @@ BENCHMARK(BM_VoxelDownsample_Radix)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VoxelDownsample_SortBaseline)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Eval_NnGrid)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Eval_KdTreeBaseline)->Unit(benchmark::kMillisecond);
-// {walk seconds, threads}
-BENCHMARK(BM_Pipeline)->Args({10, 1})->Args({10, 2})->Unit(benchmark::kMillisecond)->Iterations(1);
+// {walk seconds, threads, LiDARs}: the backpack's two VLP-16s (the baseline), and the horizontal
+// one alone (one 10 Hz VLP-16 stream, the speed target's unit).
+BENCHMARK(BM_Pipeline)
+    ->ArgNames({"walk_s", "threads", "lidars"})
+    ->Args({10, 1, 2})
+    ->Args({10, 2, 2})
+    ->Args({10, 2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 BENCHMARK_MAIN();
