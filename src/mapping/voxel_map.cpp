@@ -301,22 +301,30 @@ PointCloud CentroidVoxelMap::take_cloud(int num_threads, const Eigen::Isometry3d
   if (num_threads < 2 || n_chunks < 2) {
     for (size_t c = 0; c < n_chunks; ++c) positions(c), attributes(c), m.chunks[c] = detail::ZeroedBuffer();
   } else {
-    // Two threads, one the positions and one the attributes of every chunk: each chunk is freed
-    // by the one that finishes it second. (The conversion was ~0.1 s on one core after the 65 s
-    // walk's sweeps, with the other core idle.)
+    // Two threads, one the positions and one the attributes of each chunk, in step: neither starts
+    // a chunk before the other has ended the one before, and the second to end a chunk frees it, so
+    // no more of the map is alive than on one thread (a thread running ahead held up to two more
+    // 18 MB chunks: 65 s walk, peak 341 vs 326 MB). (The conversion was ~0.1 s on one core after
+    // the 65 s walk's sweeps, with the other core idle.)
     std::vector<std::atomic<int>> passes(n_chunks);
-    const auto done = [&](size_t c) {
+    std::atomic<size_t> positions_done{0}, attributes_done{0};
+    const auto end_chunk = [&](size_t c, std::atomic<size_t>& mine, const std::atomic<size_t>& other) {
       if (passes[c].fetch_add(1) == 1) m.chunks[c] = detail::ZeroedBuffer();
+      mine.store(c + 1);
+      mine.notify_one();
+      for (size_t o; (o = other.load()) < c + 1;) other.wait(o);
     };
     std::exception_ptr error;
     std::thread helper([&] {
       try {
-        for (size_t c = 0; c < n_chunks; ++c) attributes(c), done(c);
+        for (size_t c = 0; c < n_chunks; ++c) attributes(c), end_chunk(c, attributes_done, positions_done);
       } catch (...) {
         error = std::current_exception();
+        attributes_done.store(n_chunks);  // the positions go on alone
+        attributes_done.notify_one();
       }
     });
-    for (size_t c = 0; c < n_chunks; ++c) positions(c), done(c);
+    for (size_t c = 0; c < n_chunks; ++c) positions(c), end_chunk(c, positions_done, attributes_done);
     helper.join();
     if (error) std::rethrow_exception(error);
   }
