@@ -39,10 +39,17 @@ Eigen::Isometry3d imu_aided_pose(const Trajectory& trajectory, const ImuTrack& i
   return ImuAidedPoses(trajectory, imu)(t);
 }
 
-void MapBuilder::emit(const std::vector<Eigen::Vector3d>& world, std::vector<float> intensity, uint32_t sweep_index) {
-  Batch& b = out_.back();
+MapBuilder::Batch& MapBuilder::new_batch() {
+  if (spares_.empty()) return out_.emplace_back();
+  out_.push_back(std::move(spares_.back()));
+  spares_.pop_back();
+  return out_.back();
+}
+
+void MapBuilder::emit(Batch& b, const std::vector<Eigen::Vector3d>& world, const std::vector<float>& intensity,
+                      uint32_t sweep_index) {
   batcher_.prepare(world, b);
-  b.intensity = std::move(intensity);
+  b.intensity.assign(intensity.begin(), intensity.end());
   b.sweep = sweep_index;
 }
 
@@ -56,10 +63,10 @@ void MapBuilder::add_registered(const PointCloud& body, const Eigen::Isometry3d&
 void MapBuilder::add_registered(const PointCloud& body, const std::vector<Eigen::Vector3d>& world, double t_sweep,
                                 uint32_t sweep_index) {
   if (body.empty()) return;
-  std::vector<double>& times = out_.emplace_back().time_s;
-  times.resize(body.size());
-  for (size_t i = 0; i < body.size(); ++i) times[i] = t_sweep + (body.has_time() ? body.time[i] : 0.0);
-  emit(world, body.intensity, sweep_index);
+  Batch& b = new_batch();
+  b.time_s.resize(body.size());
+  for (size_t i = 0; i < body.size(); ++i) b.time_s[i] = t_sweep + (body.has_time() ? body.time[i] : 0.0);
+  emit(b, world, body.intensity, sweep_index);
 }
 
 void MapBuilder::queue_secondary(PointCloud body, double t_sweep, double duration_s) {
@@ -100,10 +107,10 @@ void MapBuilder::flush(const Trajectory& traj, const std::vector<uint32_t>& pose
       for (auto& q : c.xyz) q = T * q;
     }
     if (!c.empty()) {
-      std::vector<double>& times = out_.emplace_back().time_s;
-      times.resize(c.size());
-      for (size_t i = 0; i < c.size(); ++i) times[i] = p.t + (c.has_time() ? c.time[i] : 0.0);
-      emit(c.xyz, std::move(c.intensity), sweep_index);
+      Batch& b = new_batch();
+      b.time_s.resize(c.size());
+      for (size_t i = 0; i < c.size(); ++i) b.time_s[i] = p.t + (c.has_time() ? c.time[i] : 0.0);
+      emit(b, c.xyz, c.intensity, sweep_index);
     }
     ++merged_;
     queue_.pop_front();

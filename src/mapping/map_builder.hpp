@@ -63,16 +63,25 @@ class MapBuilder {
   size_t pending() const { return queue_.size(); }
   // The batches made so far and not yet taken, in order (the caller moves them out).
   std::vector<Batch>& batches() { return out_; }
+  // A merged batch whose buffers the next batches reuse (resized, not allocated and zeroed anew:
+  // ~0.8 MB a sweep and LiDAR); at most kSpares are kept.
+  void give_spare(Batch b) {
+    if (spares_.size() < kSpares) spares_.push_back(std::move(b));
+  }
+  static constexpr size_t kSpares = 8;
 
  private:
   struct Pending {
     PointCloud body;
     double t = 0.0, duration = 0.0;
   };
-  void emit(const std::vector<Eigen::Vector3d>& world, std::vector<float> intensity, uint32_t sweep_index);
+  Batch& new_batch();  // appended to out_, a spare's buffers when there is one
+  void emit(Batch& b, const std::vector<Eigen::Vector3d>& world, const std::vector<float>& intensity,
+            uint32_t sweep_index);
 
   CentroidVoxelMap::Batcher batcher_;
   std::vector<Batch> out_;
+  std::vector<Batch> spares_;
   bool per_point_time_;
   const ImuTrack* imu_;
   std::deque<Pending> queue_;

@@ -116,6 +116,11 @@ void RunBackend::take_batches(size_t frame, bool timed, std::vector<MapBatch>& o
 
 void RunBackend::place(BackendItem& item, std::vector<MapBatch>& out) {
   const auto tm = Clock::now();
+  {
+    const std::lock_guard<std::mutex> lock(spare_mutex_);
+    for (auto& b : spares_) builder_.give_spare(std::move(b));
+    spares_.clear();
+  }
   const OdometryFrame& f = item.odometry;
   if (item.registered) {
     trajectory_.push_back(item.t_ref, f.T_world_body);
@@ -136,6 +141,10 @@ void RunBackend::place(BackendItem& item, std::vector<MapBatch>& out) {
 void RunBackend::insert(MapBatch& b) {
   const auto tm = Clock::now();
   map_.add(b.batch);
+  {
+    const std::lock_guard<std::mutex> lock(spare_mutex_);
+    if (spares_.size() < MapBuilder::kSpares) spares_.push_back(std::move(b.batch));
+  }
   if (b.timed) inserted_ms_.emplace_back(b.frame, ms_since(tm));
 }
 

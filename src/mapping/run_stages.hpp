@@ -7,6 +7,7 @@
 //                the world as map batches (one thread), then merges the batches into the output
 //                map (another), behind the registration: neither feeds back into the odometry.
 // Both work in sweep order on their own state, so the results do not depend on the threading.
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -119,6 +120,10 @@ class RunBackend {
   std::vector<MapBatch> pending_;     // process() and finish(): made, not yet inserted
   std::vector<std::pair<size_t, BackendFrame>> evaluated_;  // (frame, eval fields)
   std::vector<std::pair<size_t, double>> placed_ms_, inserted_ms_;  // (frame, map_ms parts)
+  // Merged batches on their way back from insert() (the map thread) to place() (the evaluation
+  // thread), whose MapBuilder reuses their buffers.
+  std::mutex spare_mutex_;
+  std::vector<CentroidVoxelMap::Batch> spares_;
 };
 
 }  // namespace wearmap
