@@ -47,6 +47,7 @@ find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
+pkg_check_modules(DEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 
 # One static library per part of the data flow (STYLE.md): core -> io/preprocess -> registration
 # -> mapping -> eval/report; sim generates datasets. Each part's CMakeLists globs its sources.

@@ -1,1 +1,1 @@
-wearmap_part(report PUBLIC wearmap_core wearmap_eval PRIVATE PNG::PNG nlohmann_json::nlohmann_json)
+wearmap_part(report PUBLIC wearmap_core wearmap_eval PRIVATE PkgConfig::DEFLATE nlohmann_json::nlohmann_json)

@@ -1,10 +1,9 @@
-// Raster primitives and PNG encoding (libpng, to memory).
+// Raster primitives and PNG encoding (libdeflate, to memory).
 #include "raster.hpp"
 
-#include <png.h>
+#include <libdeflate.h>
 
 #include <algorithm>
-#include <csetjmp>
 #include <cstdlib>
 
 #include "wearmap/core/error.hpp"
@@ -82,43 +81,50 @@ void Raster::text(int x, int y_top, const std::string& s, Rgb c, int scale) {
 }
 
 namespace {
-void append_bytes(png_structp png, png_bytep data, png_size_t n) {
-  auto* out = static_cast<std::vector<uint8_t>*>(png_get_io_ptr(png));
-  out->insert(out->end(), data, data + n);
+void put_u32(std::vector<uint8_t>& out, uint32_t v) {  // PNG integers are big-endian
+  for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<uint8_t>(v >> s));
 }
-void no_flush(png_structp) {}
 
-// libpng reports errors by longjmp (C code: no exceptions through it). Only trivially destructible
-// locals live between the setjmp and the calls that may jump; false when libpng failed.
-bool write_png(png_structp png, png_infop info, const Raster& img, std::vector<uint8_t>* out) {
-  if (setjmp(png_jmpbuf(png))) return false;
-  png_set_write_fn(png, out, append_bytes, no_flush);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(img.width), static_cast<png_uint_32>(img.height), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
-  png_set_compression_level(png, 1);
-  png_write_info(png, info);
-  const size_t row = static_cast<size_t>(img.width) * 3;
-  for (int r = 0; r < img.height; ++r) png_write_row(png, const_cast<png_bytep>(img.rgb.data() + static_cast<size_t>(r) * row));
-  png_write_end(png, nullptr);
-  return true;
+// One chunk: length, type, data, CRC-32 of type + data.
+void put_chunk(std::vector<uint8_t>& out, const char type[4], const uint8_t* data, size_t n) {
+  put_u32(out, static_cast<uint32_t>(n));
+  const size_t at = out.size();
+  out.insert(out.end(), type, type + 4);
+  out.insert(out.end(), data, data + n);
+  put_u32(out, static_cast<uint32_t>(libdeflate_crc32(0, out.data() + at, n + 4)));
 }
+
 }  // namespace
 
-// libpng's full write API rather than the simplified one: that one tries every row filter on
-// every row at zlib level 6 and took ~35% of a whole `wearmap run` for the two map views. The map
-// pictures are mostly flat background: the 'sub' filter and zlib level 1 cost a fraction of that.
+// PNG (8-bit RGB, no interlace) written here around one libdeflate zlib stream: each row takes the
+// 'sub' filter (the pictures are mostly flat background: rows of zeros), and libdeflate's level 1
+// compresses the whole image in one call. (libpng + zlib level 1 with the same filter: 390 M
+// instructions for the 10 s walk's two views, ~15% of a whole `wearmap run`; before it, libpng's
+// simplified API tried every filter at zlib level 6.)
 std::vector<uint8_t> Raster::encode_png() const {
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!info) {
-    png_destroy_write_struct(&png, nullptr);
-    throw Error("png", "cannot create the encoder (out of memory)");
+  const size_t row = static_cast<size_t>(width) * 3;
+  std::vector<uint8_t> filtered(static_cast<size_t>(height) * (row + 1));
+  for (int r = 0; r < height; ++r) {
+    const uint8_t* in = rgb.data() + static_cast<size_t>(r) * row;
+    uint8_t* f = filtered.data() + static_cast<size_t>(r) * (row + 1);
+    f[0] = 1;  // filter type 1: sub, each byte minus the one of the pixel to its left
+    for (size_t i = 0; i < row; ++i) f[1 + i] = static_cast<uint8_t>(in[i] - (i >= 3 ? in[i - 3] : 0));
   }
-  std::vector<uint8_t> out;
-  const bool ok = write_png(png, info, *this, &out);
-  png_destroy_write_struct(&png, &info);
-  if (!ok) throw Error("png", "encoding failed");
+  libdeflate_compressor* c = libdeflate_alloc_compressor(1);
+  if (!c) throw Error("png", "cannot create the encoder (out of memory)");
+  std::vector<uint8_t> z(libdeflate_zlib_compress_bound(c, filtered.size()));
+  const size_t zn = libdeflate_zlib_compress(c, filtered.data(), filtered.size(), z.data(), z.size());
+  libdeflate_free_compressor(c);
+  if (zn == 0) throw Error("png", "encoding failed");
+  std::vector<uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  out.reserve(out.size() + zn + 64);
+  std::vector<uint8_t> ihdr;
+  put_u32(ihdr, static_cast<uint32_t>(width));
+  put_u32(ihdr, static_cast<uint32_t>(height));
+  ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});  // bit depth 8, RGB, deflate, adaptive filtering, no interlace
+  put_chunk(out, "IHDR", ihdr.data(), ihdr.size());
+  put_chunk(out, "IDAT", z.data(), zn);
+  put_chunk(out, "IEND", nullptr, 0);
   return out;
 }
 

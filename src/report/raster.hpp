@@ -21,7 +21,7 @@ struct Raster {
   // 5x7 pixel font scaled by `scale`, for digits, '.', '-', 'm', ' ' (others drawn as blanks).
   void text(int x, int y_top, const std::string& s, Rgb c, int scale = 2);
   static int text_width(const std::string& s, int scale = 2);
-  // PNG bytes (8-bit RGB) via libpng.
+  // PNG bytes (8-bit RGB; libdeflate).
   std::vector<uint8_t> encode_png() const;
 };
 
