@@ -9,7 +9,6 @@
 #include <stdexcept>
 #include <thread>
 #include <type_traits>
-#include <unordered_map>
 
 #include "map_table.hpp"
 #include "voxel_hash.hpp"
@@ -18,10 +17,6 @@ namespace wearmap {
 namespace {
 
 using detail::KeyPacker;
-
-struct Mix {  // for the NearPointMap's std::unordered_maps
-  size_t operator()(uint64_t k) const { return static_cast<size_t>(detail::mix64(k)); }
-};
 
 // One voxel of the output map, 32 bytes: half a cache line, never two (the chunks are 2 MB-aligned).
 // Array of structs on purpose: points land in random voxels, and one record per voxel is one cache
@@ -191,112 +186,91 @@ size_t CentroidVoxelMap::memory_bytes() const {
 }
 
 namespace {
-// The records [first, first + n) of one chunk as points: the key from the hash (the chunk's hash top
-// | hash_lo), the first sweep from the add() ranges (sweep_starts, walked along).
-class PointFiller {
+// The centroids of one chunk's n records into xyz (the key from the hash: the chunk's hash top |
+// hash_lo), moved by T when given (transform_in_place's arithmetic: R p + t).
+void chunk_positions(const KeyPacker& packer, const Acc* accs, const uint32_t* hash_tops, size_t n,
+                     const Eigen::Isometry3d* T, Eigen::Vector3d* xyz) {
+  const Eigen::Matrix3d R = T ? Eigen::Matrix3d(T->linear()) : Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d t = T ? Eigen::Vector3d(T->translation()) : Eigen::Vector3d::Zero();
+  for (size_t j = 0; j < n; ++j) {
+    const Acc& a = accs[j];
+    const uint64_t key = detail::unmix64((uint64_t{hash_tops[j]} << 32) | a.hash_lo);
+    const Eigen::Vector3d p =
+        packer.centre(key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * (1.0 / a.count);
+    xyz[j] = T ? Eigen::Vector3d(R * p + t) : p;
+  }
+}
+
+// The other fields of the records [first, first + n) of one chunk, appended to out: mean time,
+// mean intensity, the first sweep from the add() ranges (sweep_starts, walked along chunk by chunk).
+class AttributeFiller {
  public:
-  PointFiller(const KeyPacker& packer, const std::vector<std::pair<uint32_t, uint32_t>>& sweep_starts,
-              bool intensity)
-      : packer_(packer), starts_(sweep_starts), intensity_(intensity) {}
-  template <class Put>
-  void fill(const Acc* accs, const uint32_t* hash_tops, size_t n, size_t first, const Put& put) {
+  AttributeFiller(const std::vector<std::pair<uint32_t, uint32_t>>& sweep_starts, bool intensity)
+      : starts_(sweep_starts), intensity_(intensity) {}
+  void fill(const Acc* accs, size_t n, size_t first, PointCloud& out) {
     for (size_t j = 0; j < n; ++j) {
       const Acc& a = accs[j];
       const size_t slot = first + j;
       while (next_ < starts_.size() && starts_[next_].first <= slot) sweep_ = starts_[next_++].second;
-      const uint64_t key = detail::unmix64((uint64_t{hash_tops[j]} << 32) | a.hash_lo);
       const double inv = 1.0 / a.count;
-      put(packer_.centre(key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * inv,
-          a.time_sum * inv, sweep_, intensity_ ? static_cast<float>(a.intensity_sum * inv) : 0.0f);
+      out.time.push_back(a.time_sum * inv);
+      out.sweep.push_back(sweep_);
+      if (intensity_) out.intensity.push_back(static_cast<float>(a.intensity_sum * inv));
     }
   }
 
  private:
-  const KeyPacker& packer_;
   const std::vector<std::pair<uint32_t, uint32_t>>& starts_;
   bool intensity_;
   size_t next_ = 0;
   uint32_t sweep_ = 0;
 };
 
-PointCloud sized_cloud(size_t n, bool intensity) {
+// The cloud's positions sized (Eigen's default constructor writes nothing), its other fields
+// reserved: each page is first touched as the cloud is filled.
+PointCloud cloud_for(size_t n, bool intensity) {
   PointCloud out;
   out.xyz.resize(n);
-  out.time.resize(n);
-  out.sweep.resize(n);
-  if (intensity) out.intensity.resize(n);
+  out.time.reserve(n);
+  out.sweep.reserve(n);
+  if (intensity) out.intensity.reserve(n);
   return out;
 }
 }  // namespace
 
 PointCloud CentroidVoxelMap::cloud() const {
   const Impl& m = *impl_;
-  PointCloud out = sized_cloud(m.count, m.has_intensity);
-  PointFiller filler(m.packer, m.sweep_starts, m.has_intensity);
-  size_t i = 0;
+  PointCloud out = cloud_for(m.count, m.has_intensity);
+  AttributeFiller attributes(m.sweep_starts, m.has_intensity);
   for (size_t c = 0; c < m.chunks.size(); ++c) {
-    const size_t first = c * kChunk;
-    filler.fill(static_cast<const Acc*>(m.chunks[c].data()), Impl::hash_tops(m.chunks[c]),
-                std::min<size_t>(kChunk, m.count - first), first,
-                [&](const Eigen::Vector3d& p, double t, uint32_t sweep, float intensity) {
-                  out.xyz[i] = p;
-                  out.time[i] = t;
-                  out.sweep[i] = sweep;
-                  if (m.has_intensity) out.intensity[i] = intensity;
-                  ++i;
-                });
+    const Acc* accs = static_cast<const Acc*>(m.chunks[c].data());
+    const size_t n = std::min<size_t>(kChunk, m.count - c * kChunk);
+    chunk_positions(m.packer, accs, Impl::hash_tops(m.chunks[c]), n, nullptr, out.xyz.data() + c * kChunk);
+    attributes.fill(accs, n, c * kChunk, out);
   }
   return out;
 }
 
 PointCloud CentroidVoxelMap::take_cloud(int num_threads, const Eigen::Isometry3d* T_dst_map) {
   Impl& m = *impl_;
-  PointCloud out;
   m.index = detail::MapTable();
   m.batch = {};
-  // The positions are sized (Eigen's default constructor writes nothing), the attributes reserved:
-  // every page of the cloud is first touched as it is filled, while the converted chunks are freed,
-  // so the map and the cloud are never both whole (the peak is about the larger).
-  out.xyz.resize(m.count);
-  out.time.reserve(m.count);
-  out.sweep.reserve(m.count);
-  if (m.has_intensity) out.intensity.reserve(m.count);
+  // The converted chunks are freed as the cloud is filled, so the map and the cloud are never both
+  // whole (the peak is about the larger).
+  PointCloud out = cloud_for(m.count, m.has_intensity);
   detail::advise_huge_pages(out.xyz.data(), out.xyz.capacity() * sizeof(Eigen::Vector3d));
   detail::advise_huge_pages(out.time.data(), out.time.capacity() * sizeof(double));
   detail::advise_huge_pages(out.sweep.data(), out.sweep.capacity() * sizeof(uint32_t));
   detail::advise_huge_pages(out.intensity.data(), out.intensity.capacity() * sizeof(float));
   const size_t n_chunks = m.chunks.size();
   const auto records = [&m](size_t c) { return std::min<size_t>(kChunk, m.count - c * kChunk); };
-  // Positions: transform_in_place's arithmetic (R p + t) on the centroid, when moved.
-  const Eigen::Matrix3d R = T_dst_map ? Eigen::Matrix3d(T_dst_map->linear()) : Eigen::Matrix3d::Identity();
-  const Eigen::Vector3d t = T_dst_map ? Eigen::Vector3d(T_dst_map->translation()) : Eigen::Vector3d::Zero();
   const auto positions = [&](size_t c) {
-    const Acc* accs = static_cast<const Acc*>(m.chunks[c].data());
-    const uint32_t* tops = Impl::hash_tops(m.chunks[c]);
-    Eigen::Vector3d* xyz = out.xyz.data() + c * kChunk;
-    for (size_t j = 0, n = records(c); j < n; ++j) {
-      const Acc& a = accs[j];
-      const uint64_t key = detail::unmix64((uint64_t{tops[j]} << 32) | a.hash_lo);
-      const Eigen::Vector3d p =
-          m.packer.centre(key) + Eigen::Vector3d(a.offset_sum[0], a.offset_sum[1], a.offset_sum[2]) * (1.0 / a.count);
-      xyz[j] = T_dst_map ? Eigen::Vector3d(R * p + t) : p;
-    }
+    chunk_positions(m.packer, static_cast<const Acc*>(m.chunks[c].data()), Impl::hash_tops(m.chunks[c]), records(c),
+                    T_dst_map, out.xyz.data() + c * kChunk);
   };
-  // The attributes; the first sweep from the add() ranges (sweep_starts), walked along.
-  size_t next_start = 0;
-  uint32_t sweep = 0;
+  AttributeFiller filler(m.sweep_starts, m.has_intensity);
   const auto attributes = [&](size_t c) {
-    const Acc* accs = static_cast<const Acc*>(m.chunks[c].data());
-    for (size_t j = 0, n = records(c); j < n; ++j) {
-      const Acc& a = accs[j];
-      const size_t slot = c * kChunk + j;
-      while (next_start < m.sweep_starts.size() && m.sweep_starts[next_start].first <= slot)
-        sweep = m.sweep_starts[next_start++].second;
-      const double inv = 1.0 / a.count;
-      out.time.push_back(a.time_sum * inv);
-      out.sweep.push_back(sweep);
-      if (m.has_intensity) out.intensity.push_back(static_cast<float>(a.intensity_sum * inv));
-    }
+    filler.fill(static_cast<const Acc*>(m.chunks[c].data()), records(c), c * kChunk, out);
   };
   if (num_threads < 2 || n_chunks < 2) {
     for (size_t c = 0; c < n_chunks; ++c) positions(c), attributes(c), m.chunks[c] = detail::ZeroedBuffer();
@@ -330,65 +304,6 @@ PointCloud CentroidVoxelMap::take_cloud(int num_threads, const Eigen::Isometry3d
   }
   impl_ = std::make_unique<Impl>(m.voxel_m);
   return out;
-}
-
-struct NearPointMap::Impl {
-  double voxel_m, block_m;
-  KeyPacker voxel_keys, block_keys;
-  std::unordered_map<uint64_t, char, Mix> voxels;
-  std::unordered_map<uint64_t, std::vector<Eigen::Vector3d>, Mix> blocks;
-  std::vector<std::pair<Eigen::Vector3d, uint64_t>> block_centres;  // for near()
-  size_t count = 0;
-};
-
-NearPointMap::NearPointMap(double voxel_m, double block_m) : impl_(std::make_unique<Impl>()) {
-  impl_->voxel_m = voxel_m;
-  impl_->block_m = block_m;
-  impl_->voxel_keys.inv = 1.0 / voxel_m;
-  impl_->block_keys.inv = 1.0 / block_m;
-}
-NearPointMap::~NearPointMap() = default;
-NearPointMap::NearPointMap(NearPointMap&&) noexcept = default;
-NearPointMap& NearPointMap::operator=(NearPointMap&&) noexcept = default;
-
-void NearPointMap::add(const std::vector<Eigen::Vector3d>& points) {
-  Impl& m = *impl_;
-  for (const auto& p : points) {
-    if (!m.voxels.try_emplace(m.voxel_keys.key(p), 1).second) continue;
-    const uint64_t bk = m.block_keys.key(p);
-    auto [it, inserted] = m.blocks.try_emplace(bk);
-    if (inserted) {
-      const Eigen::Vector3d q = (p - *m.block_keys.origin) / m.block_m;
-      const Eigen::Vector3d centre =
-          *m.block_keys.origin + (q.array().floor() + 0.5).matrix() * m.block_m;
-      m.block_centres.emplace_back(centre, bk);
-    }
-    it->second.push_back(p);
-    ++m.count;
-  }
-}
-
-std::vector<Eigen::Vector3d> NearPointMap::near(const Eigen::Vector3d& center, double radius_m) const {
-  const Impl& m = *impl_;
-  const double reach = radius_m + 0.87 * m.block_m;  // half the block diagonal
-  std::vector<Eigen::Vector3d> out;
-  for (const auto& [c, key] : m.block_centres) {
-    if ((c - center).squaredNorm() > reach * reach) continue;
-    const auto& pts = m.blocks.at(key);
-    out.insert(out.end(), pts.begin(), pts.end());
-  }
-  return out;
-}
-
-size_t NearPointMap::size() const { return impl_->count; }
-
-void NearPointMap::clear() {
-  const double v = impl_->voxel_m, b = impl_->block_m;
-  impl_ = std::make_unique<Impl>();
-  impl_->voxel_m = v;
-  impl_->block_m = b;
-  impl_->voxel_keys.inv = 1.0 / v;
-  impl_->block_keys.inv = 1.0 / b;
 }
 
 }  // namespace wearmap
