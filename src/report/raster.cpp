@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <memory>
 
 #include "wearmap/core/error.hpp"
 
@@ -110,12 +111,12 @@ std::vector<uint8_t> Raster::encode_png() const {
     f[0] = 1;  // filter type 1: sub, each byte minus the one of the pixel to its left
     for (size_t i = 0; i < row; ++i) f[1 + i] = static_cast<uint8_t>(in[i] - (i >= 3 ? in[i - 3] : 0));
   }
-  libdeflate_compressor* c = libdeflate_alloc_compressor(1);
+  const std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> c(libdeflate_alloc_compressor(1),
+                                                                                  libdeflate_free_compressor);
   if (!c) throw Error("png", "cannot create the encoder (out of memory)");
-  std::vector<uint8_t> z(libdeflate_zlib_compress_bound(c, filtered.size()));
-  const size_t zn = libdeflate_zlib_compress(c, filtered.data(), filtered.size(), z.data(), z.size());
-  libdeflate_free_compressor(c);
-  if (zn == 0) throw Error("png", "encoding failed");
+  std::vector<uint8_t> z(libdeflate_zlib_compress_bound(c.get(), filtered.size()));
+  const size_t zn = libdeflate_zlib_compress(c.get(), filtered.data(), filtered.size(), z.data(), z.size());
+  if (zn == 0) throw Error("png", "encoding failed");  // (the bound was the compressor's own)
   std::vector<uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   out.reserve(out.size() + zn + 64);
   std::vector<uint8_t> ihdr;
