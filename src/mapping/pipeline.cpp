@@ -23,7 +23,6 @@
 #include "wearmap/mapping/odometry.hpp"
 #include "wearmap/mapping/sweep_prep.hpp"
 #include "wearmap/core/pose.hpp"
-#include "wearmap/preprocess/filters.hpp"
 
 namespace wearmap {
 namespace {
