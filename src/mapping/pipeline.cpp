@@ -56,6 +56,7 @@ Eigen::Isometry3d anchor_correction(const Trajectory& traj, const Eigen::Isometr
   return T0 * D * T0.inverse();
 }
 
+// The trajectory and the frames' poses; the map is moved as it is made (take_map).
 void apply_anchor(RunResult& r, const Eigen::Isometry3d& C) {
   std::vector<StampedPose> poses = r.trajectory.poses();
   for (auto& p : poses) p.T = C * p.T;
@@ -177,8 +178,8 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       }
       read_queue.close();
     });
-  // The IMU track (its orientation filter: ~10 ms for the 65 s walk) is built while the first
-  // sweeps are read.
+  // The IMU track (its orientation filter runs over every sample) is built while the first sweeps
+  // are read.
   const ImuTrack& imu =
       imu_track.emplace(use_imu ? rec.imu : std::vector<ImuSample>{}, T_body_imu, c.imu_fusion_time_constant_s);
   auto next_sweep = [&](PreparedSweep& s) {

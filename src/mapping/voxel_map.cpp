@@ -276,14 +276,12 @@ PointCloud CentroidVoxelMap::take_cloud(int num_threads, const Eigen::Isometry3d
     for (size_t c = 0; c < n_chunks; ++c) positions(c), attributes(c), m.chunks[c] = detail::ZeroedBuffer();
   } else {
     // Two threads, one the positions and one the attributes of each chunk, in step: neither starts
-    // a chunk before the other has ended the one before, and the second to end a chunk frees it, so
-    // no more of the map is alive than on one thread (a thread running ahead held up to two more
-    // 18 MB chunks: 65 s walk, peak 341 vs 326 MB). (The conversion was ~0.1 s on one core after
-    // the 65 s walk's sweeps, with the other core idle.)
-    std::vector<std::atomic<int>> passes(n_chunks);
+    // a chunk before the other has ended the one before, and this thread frees each chunk once both
+    // have ended it, so no more of the map is alive (nor more of the cloud touched) than on one
+    // thread (threads running apart: one 65 s peak of 341,484 KiB vs ~326,000). (The conversion
+    // was ~0.1 s on one core after the 65 s walk's sweeps, with the other core idle.)
     std::atomic<size_t> positions_done{0}, attributes_done{0};
-    const auto end_chunk = [&](size_t c, std::atomic<size_t>& mine, const std::atomic<size_t>& other) {
-      if (passes[c].fetch_add(1) == 1) m.chunks[c] = detail::ZeroedBuffer();
+    const auto end_chunk = [](size_t c, std::atomic<size_t>& mine, const std::atomic<size_t>& other) {
       mine.store(c + 1);
       mine.notify_one();
       for (size_t o; (o = other.load()) < c + 1;) other.wait(o);
@@ -298,7 +296,8 @@ PointCloud CentroidVoxelMap::take_cloud(int num_threads, const Eigen::Isometry3d
         attributes_done.notify_one();
       }
     });
-    for (size_t c = 0; c < n_chunks; ++c) positions(c), end_chunk(c, positions_done, attributes_done);
+    for (size_t c = 0; c < n_chunks; ++c)
+      positions(c), end_chunk(c, positions_done, attributes_done), m.chunks[c] = detail::ZeroedBuffer();
     helper.join();
     if (error) std::rethrow_exception(error);
   }
