@@ -102,20 +102,25 @@ void put_chunk(std::vector<uint8_t>& out, const char type[4], const uint8_t* dat
 // compresses the whole image in one call. (libpng + zlib level 1 with the same filter: 390 M
 // instructions for the 10 s walk's two views, ~15% of a whole `wearmap run`; before it, libpng's
 // simplified API tried every filter at zlib level 6.)
+// The two work buffers are not zero-filled: the filtered rows are all written, and of the
+// compressor's bound-sized output only the bytes it writes (~1/10 here) are ever touched (a
+// zero-filled bound faulted in its every page: for the 2.5 s pcap's 1600 x 998 top view the two
+// vectors were 23% of the run's page faults).
 std::vector<uint8_t> Raster::encode_png() const {
-  const size_t row = static_cast<size_t>(width) * 3;
-  std::vector<uint8_t> filtered(static_cast<size_t>(height) * (row + 1));
+  const size_t row = static_cast<size_t>(width) * 3, n = static_cast<size_t>(height) * (row + 1);
+  const std::unique_ptr<uint8_t[]> filtered(new uint8_t[n]);
   for (int r = 0; r < height; ++r) {
     const uint8_t* in = rgb.data() + static_cast<size_t>(r) * row;
-    uint8_t* f = filtered.data() + static_cast<size_t>(r) * (row + 1);
+    uint8_t* f = filtered.get() + static_cast<size_t>(r) * (row + 1);
     f[0] = 1;  // filter type 1: sub, each byte minus the one of the pixel to its left
     for (size_t i = 0; i < row; ++i) f[1 + i] = static_cast<uint8_t>(in[i] - (i >= 3 ? in[i - 3] : 0));
   }
   const std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> c(libdeflate_alloc_compressor(1),
                                                                                   libdeflate_free_compressor);
   if (!c) throw Error("png", "cannot create the encoder (out of memory)");
-  std::vector<uint8_t> z(libdeflate_zlib_compress_bound(c.get(), filtered.size()));
-  const size_t zn = libdeflate_zlib_compress(c.get(), filtered.data(), filtered.size(), z.data(), z.size());
+  const size_t bound = libdeflate_zlib_compress_bound(c.get(), n);
+  const std::unique_ptr<uint8_t[]> z(new uint8_t[bound]);
+  const size_t zn = libdeflate_zlib_compress(c.get(), filtered.get(), n, z.get(), bound);
   if (zn == 0) throw Error("png", "encoding failed");  // (the bound was the compressor's own)
   std::vector<uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   out.reserve(out.size() + zn + 64);
@@ -124,7 +129,7 @@ std::vector<uint8_t> Raster::encode_png() const {
   put_u32(ihdr, static_cast<uint32_t>(height));
   ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});  // bit depth 8, RGB, deflate, adaptive filtering, no interlace
   put_chunk(out, "IHDR", ihdr.data(), ihdr.size());
-  put_chunk(out, "IDAT", z.data(), zn);
+  put_chunk(out, "IDAT", z.get(), zn);
   put_chunk(out, "IEND", nullptr, 0);
   return out;
 }

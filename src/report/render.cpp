@@ -89,10 +89,13 @@ RankBins rank_bins(const std::vector<uint32_t>& hist, size_t count) {
 }
 
 // The nearest point of a pixel so far (top view: highest z; side view: smallest y, as -y) and the
-// colour value of that point: one 16-byte slot, so a point's update touches one cache line.
+// colour value of that point, both as floats from a reference (the drawn points' least depth, the
+// first colour value): an 8-byte slot (16 with doubles: the 65 s walk's top view buffer was 30 MB,
+// hit at random once per point). float keeps ~1e-7 of the span: 10 um depths over 100 m, far below
+// a pixel, and colour values to a fraction of the 256 levels' step.
 struct DepthCell {
-  double depth;
-  double value;
+  float depth;
+  float value;
 };
 
 // Asks for transparent huge pages on the 2 MB pages inside [p, p + bytes) of untouched memory
@@ -155,12 +158,17 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   std::vector<uint32_t> hist(size_t{1} << (64 - kBinShift), 0);
   size_t count = 0;
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  const auto depth_of = [top](const Eigen::Vector3d& p) { return top ? p.z() : -p.y(); };
+  double depth_ref = std::numeric_limits<double>::infinity(), value_ref = 0.0;
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d& p = cloud.xyz[i];
     if (!in_cut(p)) continue;
     const double x = colour_value(cloud, o.color, i);
-    if (std::isfinite(x)) ++hist[sortable_bits(x) >> kBinShift], ++count;
-    if (p.allFinite()) lo = lo.cwiseMin(uv(p)), hi = hi.cwiseMax(uv(p));
+    if (std::isfinite(x)) {
+      if (count == 0) value_ref = x;
+      ++hist[sortable_bits(x) >> kBinShift], ++count;
+    }
+    if (p.allFinite()) lo = lo.cwiseMin(uv(p)), hi = hi.cwiseMax(uv(p)), depth_ref = std::min(depth_ref, depth_of(p));
   }
   if (top && o.trajectory)
     for (const auto& s : o.trajectory->poses()) lo = lo.cwiseMin(uv(s.T.translation())), hi = hi.cwiseMax(uv(s.T.translation()));
@@ -184,7 +192,7 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   // Pass 2: the depth buffer (a point wins its pixel when strictly nearer: the first of equals
   // stays) and the values of the two rank bins. In blocks: the block's pixels are computed and
   // their cells prefetched first (the cells are hit at random, a cache miss each).
-  const double kEmpty = -std::numeric_limits<double>::infinity();
+  const float kEmpty = -std::numeric_limits<float>::infinity();
   std::vector<DepthCell> cells;
   cells.reserve(size_t(cols) * size_t(rows));
   advise_huge_pages(cells.data(), cells.capacity() * sizeof(DepthCell));
@@ -192,7 +200,7 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   RankBins bins = count ? rank_bins(hist, count) : RankBins{};
   constexpr size_t kBlock = 32;
   size_t pix[kBlock];
-  double dep[kBlock], val[kBlock];
+  float dep[kBlock], val[kBlock];
   for (size_t b = 0; b < n; b += kBlock) {
     const size_t e = std::min(n, b + kBlock);
     size_t used = 0;
@@ -210,8 +218,8 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
       const int c = std::min(cols - 1, int((q.x() - lo.x()) / info.pixel_m));
       const int r = rows - 1 - std::min(rows - 1, int((q.y() - lo.y()) / info.pixel_m));
       pix[used] = size_t(r) * size_t(cols) + size_t(c);
-      dep[used] = top ? p.z() : -p.y();
-      val[used] = x;
+      dep[used] = static_cast<float>(depth_of(p) - depth_ref);
+      val[used] = static_cast<float>(x - value_ref);
       __builtin_prefetch(&cells[pix[used]], 1);
       ++used;
     }
@@ -237,7 +245,7 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
     for (int c = 0; c < cols; ++c) {
       const DepthCell& cell = cells[size_t(r) * size_t(cols) + size_t(c)];
       if (cell.depth == kEmpty) continue;  // a drawn point's depth is finite
-      img.set(m + c, m + r, turbo_rgb((cell.value - info.value_lo) / span));
+      img.set(m + c, m + r, turbo_rgb((double(cell.value) + (value_ref - info.value_lo)) / span));
       ++info.points_drawn;
     }
   if (top && o.trajectory && !o.trajectory->empty()) {

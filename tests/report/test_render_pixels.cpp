@@ -1,6 +1,8 @@
 // render_png pixel by pixel against a brute-force rendering of the documented layout: each pixel
 // shows its nearest point (top view: highest z; side view: smallest y), the first of equally near
-// ones, coloured by turbo over the colour range; many points per pixel and exact depth ties.
+// ones, coloured by turbo over the colour range; many points per pixel and exact depth ties; also at
+// UTM-sized coordinates (the depth buffer holds floats from a reference depth: absolute floats
+// would round a northing of 5e6 m to 0.5 m and merge every depth of the side view).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,7 +15,7 @@
 
 using namespace wearmap;
 
-TEST(RenderPixels, EachPixelShowsTheFirstOfItsNearestPoints) {
+void expect_nearest_points_drawn(const Eigen::Vector3d& offset) {
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(0.0, 6.0), uz(0.0, 2.0);
   PointCloud c;
@@ -21,6 +23,7 @@ TEST(RenderPixels, EachPixelShowsTheFirstOfItsNearestPoints) {
     // Depths on a 5 cm lattice: many exact ties in a pixel, told apart by the sweep colour.
     c.xyz.emplace_back(u(rng), u(rng), std::round(uz(rng) * 20.0) / 20.0);
     if (i % 7 == 0) c.xyz.back().y() = std::round(c.xyz.back().y() * 20.0) / 20.0;
+    c.xyz.back() += offset;
     c.sweep.push_back(i % 997);
   }
   c.xyz[17].z() = std::numeric_limits<double>::quiet_NaN();  // not drawn
@@ -32,7 +35,7 @@ TEST(RenderPixels, EachPixelShowsTheFirstOfItsNearestPoints) {
       o.view = view;
       o.color = ColorBy::Sweep;
       o.max_size_px = 300;
-      o.max_z = max_z;
+      o.max_z = max_z + offset.z();
       const RenderInfo info = render_png(dir / "p.png", c, o);
       DecodedPng img;
       std::string err;
@@ -45,7 +48,7 @@ TEST(RenderPixels, EachPixelShowsTheFirstOfItsNearestPoints) {
       std::vector<size_t> who(best.size(), SIZE_MAX);
       for (size_t i = 0; i < c.size(); ++i) {
         const Eigen::Vector3d& p = c.xyz[i];
-        if (!p.allFinite() || !(p.z() <= max_z)) continue;
+        if (!p.allFinite() || !(p.z() <= o.max_z)) continue;
         const double uu = p.x(), vv = top ? p.y() : p.z();
         const int col = std::min(cols - 1, int((uu - info.u_min) / info.pixel_m));
         const int row = rows - 1 - std::min(rows - 1, int((vv - info.v_min) / info.pixel_m));
@@ -67,4 +70,10 @@ TEST(RenderPixels, EachPixelShowsTheFirstOfItsNearestPoints) {
       EXPECT_EQ(wrong, 0u) << "view " << int(view) << " max_z " << max_z;
     }
   std::filesystem::remove_all(dir);
+}
+
+TEST(RenderPixels, EachPixelShowsTheFirstOfItsNearestPoints) { expect_nearest_points_drawn(Eigen::Vector3d::Zero()); }
+
+TEST(RenderPixels, EachPixelShowsTheFirstOfItsNearestPointsAtUtmCoordinates) {
+  expect_nearest_points_drawn(Eigen::Vector3d(612345.0, 5123456.0, 250.0));
 }
