@@ -112,7 +112,6 @@ void MapBuilder::flush(const Trajectory& traj, const std::vector<uint32_t>& pose
       for (size_t i = 0; i < c.size(); ++i) b.time_s[i] = p.t + (c.has_time() ? c.time[i] : 0.0);
       emit(b, c.xyz, c.intensity, sweep_index);
     }
-    ++merged_;
     queue_.pop_front();
   }
 }

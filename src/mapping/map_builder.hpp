@@ -58,9 +58,7 @@ class MapBuilder {
   void flush(const Trajectory& trajectory, const std::vector<uint32_t>& pose_sweep_index, bool final);
   void reject_interval(double t0, double t1) { rejected_.emplace_back(t0, t1); }
 
-  size_t secondary_merged() const { return merged_; }
   size_t secondary_dropped() const { return dropped_; }
-  size_t pending() const { return queue_.size(); }
   // The batches made so far and not yet taken, in order (the caller moves them out).
   std::vector<Batch>& batches() { return out_; }
   // A merged batch whose buffers the next batches reuse (resized, not allocated and zeroed anew:
@@ -86,7 +84,7 @@ class MapBuilder {
   const ImuTrack* imu_;
   std::deque<Pending> queue_;
   std::vector<std::pair<double, double>> rejected_;
-  size_t merged_ = 0, dropped_ = 0;
+  size_t dropped_ = 0;
   std::vector<Eigen::Vector3d> buf_;
 };
 
