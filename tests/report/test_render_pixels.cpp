@@ -15,6 +15,8 @@
 
 using namespace wearmap;
 
+namespace {
+
 void expect_nearest_points_drawn(const Eigen::Vector3d& offset) {
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(0.0, 6.0), uz(0.0, 2.0);
@@ -71,6 +73,8 @@ void expect_nearest_points_drawn(const Eigen::Vector3d& offset) {
     }
   std::filesystem::remove_all(dir);
 }
+
+}  // namespace
 
 TEST(RenderPixels, EachPixelShowsTheFirstOfItsNearestPoints) { expect_nearest_points_drawn(Eigen::Vector3d::Zero()); }
 
