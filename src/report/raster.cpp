@@ -103,7 +103,8 @@ void put_chunk(std::vector<uint8_t>& out, const char type[4], const uint8_t* dat
 // instructions for the 10 s walk's two views, ~15% of a whole `wearmap run`; before it, libpng's
 // simplified API tried every filter at zlib level 6.)
 // The two work buffers are not zero-filled: the filtered rows are all written, and of the
-// compressor's bound-sized output only the bytes it writes (~1/10 here) are ever touched (a
+// compressor's bound-sized output only the bytes it writes (1% of the raw rows for the 2.5 s pcap's
+// top view, 32% for the 65 s walk's) are ever touched (a
 // zero-filled bound faulted in its every page: for the 2.5 s pcap's 1600 x 998 top view the two
 // vectors were 23% of the run's page faults).
 std::vector<uint8_t> Raster::encode_png() const {
