@@ -5,7 +5,8 @@ generated sensor_msgs classes: an independent writer for wearmap's bag reader te
 Usage (run with /usr/bin/python3, which sees Debian's ROS modules):
   make_test_bag.py SRC OUT.bag [--layout velodyne|ouster|float64|noxyz] [--bigendian]
                    [--rows N] [--compression none|lz4|bz2] [--lidar-topic T] [--imu-topic T]
-                   [--extra-cloud-topic T] [--imu-as-string]
+                   [--extra-cloud-topic T] [--imu-as-string] [--slices N]
+                   [--src2 DIR --lidar2-topic T]
 
 SRC holds
   stamps.txt     one "sec nsec" header stamp per sweep
@@ -19,7 +20,12 @@ Layouts (field offsets as the drivers write them):
             ring uint16 @26, ambient uint16 @28, range uint32 @32, step 48
   float64   x y z float64 @0 8 16, intensity uint8 @24, ring uint16 @26, time float64 @28, step 40
   noxyz     a b c float32 @0 4 8, step 12 (a cloud the reader must reject)
+  xyzi      x y z intensity float32 @0 4 8 12, step 16 (no ring, no time: Cartographer's backpack bags)
 --rows N stores each sweep organized (height N) with 8 padding bytes per row.
+--slices N writes each sweep as N messages of consecutive points (in time order), each stamped with
+  the time of its first point and its times relative to that stamp, as a driver publishing one
+  PointCloud2 per packet does.
+--src2 DIR writes a second lidar's sweeps (the same files as SRC: stamps.txt, sweep_K.csv) on --lidar2-topic.
 """
 import argparse
 import csv
@@ -43,6 +49,7 @@ LAYOUTS = {
     'float64': (40, [('x', 0, F64), ('y', 8, F64), ('z', 16, F64), ('intensity', 24, U8), ('ring', 26, U16),
                      ('time', 28, F64)]),
     'noxyz': (12, [('a', 0, F32), ('b', 4, F32), ('c', 8, F32)]),
+    'xyzi': (16, [('x', 0, F32), ('y', 4, F32), ('z', 8, F32), ('intensity', 12, F32)]),
 }
 
 
@@ -92,6 +99,22 @@ def make_cloud(sweep, stamp, layout, bigendian, rows):
     return msg
 
 
+def slices(sweep, stamp, n):
+    """The sweep whole, or as n parts of consecutive points in time order, each stamped at its first point."""
+    if n <= 0:
+        return [(stamp, sweep)]
+    order = np.argsort(sweep['time'], kind='stable')
+    out = []
+    for idx in np.array_split(order, n):
+        if len(idx) == 0:
+            continue
+        part = {k: v[idx] for k, v in sweep.items()}
+        t0 = part['time'][0]
+        part['time'] = part['time'] - t0
+        out.append((stamp + genpy.Duration.from_sec(float(t0)), part))
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('src')
@@ -104,19 +127,28 @@ def main():
     ap.add_argument('--imu-topic', default='/imu/data')
     ap.add_argument('--extra-cloud-topic', default='')
     ap.add_argument('--imu-as-string', action='store_true', help='write the IMU topic as std_msgs/String')
+    ap.add_argument('--slices', type=int, default=0)
+    ap.add_argument('--src2', default='')
+    ap.add_argument('--lidar2-topic', default='/velodyne_points2')
     a = ap.parse_args()
 
-    with open(os.path.join(a.src, 'stamps.txt')) as f:
-        stamps = [genpy.Time(int(s), int(ns)) for s, ns in (line.split() for line in f if line.strip())]
+    messages = []  # (receive time, topic, message)
+    for src, topic in [(a.src, a.lidar_topic)] + ([(a.src2, a.lidar2_topic)] if a.src2 else []):
+        with open(os.path.join(src, 'stamps.txt')) as f:
+            stamps = [genpy.Time(int(s), int(ns)) for s, ns in (line.split() for line in f if line.strip())]
+        for k, stamp in enumerate(stamps):
+            sweep = read_sweep(os.path.join(src, 'sweep_%d.csv' % k))
+            for part_stamp, part in slices(sweep, stamp, a.slices):
+                msg = make_cloud(part, part_stamp, a.layout, a.bigendian, a.rows)
+                received = part_stamp + genpy.Duration(0, 1000000)
+                messages.append((received, topic, msg))
+                if a.extra_cloud_topic:
+                    messages.append((received, a.extra_cloud_topic, msg))
+    messages.sort(key=lambda m: m[0])  # a recorder writes in receive order
     tmp = a.out + '.tmp'
     with rosbag.Bag(tmp, 'w', compression=a.compression, chunk_threshold=64 * 1024) as bag:
-        for k, stamp in enumerate(stamps):
-            sweep = read_sweep(os.path.join(a.src, 'sweep_%d.csv' % k))
-            msg = make_cloud(sweep, stamp, a.layout, a.bigendian, a.rows)
-            received = stamp + genpy.Duration(0, 1000000)
-            bag.write(a.lidar_topic, msg, received)
-            if a.extra_cloud_topic:
-                bag.write(a.extra_cloud_topic, msg, received)
+        for received, topic, msg in messages:
+            bag.write(topic, msg, received)
         imu_path = os.path.join(a.src, 'imu.csv')
         if os.path.exists(imu_path):
             with open(imu_path) as f:

@@ -7,26 +7,11 @@
 #include <map>
 
 #include "command.hpp"
+#include "run_cli.hpp"
 #include "wearmap/core/error.hpp"
 #include "wearmap/io/recording.hpp"
 #include "wearmap/mapping/compare.hpp"
 #include "wearmap/mapping/outputs.hpp"
-
-namespace wearmap::cli {
-// Defined in cmd_run.cpp.
-struct RunCliOptions {
-  std::string input, out, config, rig, imu_file;
-  bool force = false;
-  std::map<std::string, std::string> settings;
-  std::vector<std::string> set;
-};
-extern std::atomic<bool> g_stop;
-void add_run_options(CLI::App& sub, RunCliOptions& o, bool with_mode);
-RunConfig resolve_config(const RunCliOptions& o);
-RecordingOptions recording_options(const RunCliOptions& o, int num_threads);
-void install_sigint();
-RunOptions progress_options(const std::string& what);
-}  // namespace wearmap::cli
 
 namespace {
 using namespace wearmap;
@@ -37,12 +22,13 @@ cli::Runner setup(CLI::App& sub) {
   return [o] {
     const RunConfig config = cli::resolve_config(*o);
     if (!std::filesystem::exists(o->input)) throw wearmap::Error(o->input, "input does not exist");
-    wearmap::prepare_output_dir(o->out, o->force);
+    wearmap::CreatedDirGuard out_dir(o->out, wearmap::prepare_output_dir(o->out, o->force));
     const RecordingOptions ropt = cli::recording_options(*o, config.num_threads);
     const std::string input = o->input;
     cli::install_sigint();
     const std::vector<CompareRow> rows =
         run_compare([&] { return open_recording(input, ropt); }, config, o->out, cli::progress_options("wearmap compare"));
+    out_dir.keep();
     if (cli::stderr_is_tty()) std::fprintf(stderr, "\n");
     std::cout << compare_table_md(rows) << "outputs in " << o->out << "\n";
     for (const auto& r : rows)

@@ -9,20 +9,13 @@
 #include <map>
 
 #include "command.hpp"
+#include "run_cli.hpp"
 #include "wearmap/core/error.hpp"
 #include "wearmap/io/recording.hpp"
 #include "wearmap/mapping/outputs.hpp"
 #include "wearmap/mapping/pipeline.hpp"
 
 namespace wearmap::cli {
-
-// Options shared by run and compare (declared again in cmd_compare.cpp).
-struct RunCliOptions {
-  std::string input, out, config, rig, imu_file;
-  bool force = false;
-  std::map<std::string, std::string> settings;  // key -> text, applied over the config file
-  std::vector<std::string> set;                 // --set key=value
-};
 
 std::atomic<bool> g_stop{false};
 
@@ -33,6 +26,11 @@ void add_run_options(CLI::App& sub, RunCliOptions& o, bool with_mode) {
   sub.add_flag("--force", o.force, "write into a non-empty --out");
   sub.add_option("--rig", o.rig, "rig.yaml overriding the recording's");
   sub.add_option("--imu-file", o.imu_file, "imu.csv for a pcap");
+  sub.add_option("--lidar-topic", o.lidar_topic, "bag: PointCloud2 topic(s), comma list in rig order (default: the rig's `topic:`, by lidar name, or the only one)");
+  sub.add_option("--imu-topic", o.imu_topic, "bag: Imu topic (default: the only one)");
+  sub.add_option("--port", o.port, "pcap: UDP data port of the first lidar (the others: rig `port:`)")
+      ->check(CLI::Range(1, 65535))->capture_default_str();
+  sub.add_option("--return", o.returns, "pcap dual-return data: strongest | last | dual")->capture_default_str();
   auto setting = [&](const std::string& flag, const std::string& key, const std::string& help) {
     sub.add_option_function<std::string>(flag, [&o, key](const std::string& v) { o.settings[key] = v; }, help);
   };
@@ -72,6 +70,10 @@ RecordingOptions recording_options(const RunCliOptions& o, int num_threads) {
   r.num_threads = num_threads;
   if (!o.rig.empty()) r.rig_path = o.rig;
   if (!o.imu_file.empty()) r.imu_path = o.imu_file;
+  r.lidar_topic = o.lidar_topic;
+  r.imu_topic = o.imu_topic;
+  r.pcap_port = o.port;
+  r.return_mode = o.returns;
   return r;
 }
 
@@ -108,7 +110,7 @@ cli::Runner setup(CLI::App& sub) {
   return [o] {
     const RunConfig config = cli::resolve_config(*o);
     if (!std::filesystem::exists(o->input)) throw wearmap::Error(o->input, "input does not exist");
-    wearmap::prepare_output_dir(o->out, o->force);
+    wearmap::CreatedDirGuard out_dir(o->out, wearmap::prepare_output_dir(o->out, o->force));
     Recording rec = open_recording(o->input, cli::recording_options(*o, config.num_threads));
     cli::install_sigint();
     // The whole-run evaluation (ATE / RPE, the reference check) runs beside the map writers
@@ -144,6 +146,7 @@ cli::Runner setup(CLI::App& sub) {
     for (size_t i = 0; i < warnings.size() && i < 20; ++i) std::fprintf(stderr, "wearmap: warning: %s\n", warnings[i].c_str());
     if (warnings.size() > 20) std::fprintf(stderr, "wearmap: warning: %zu more warnings in summary.json\n", warnings.size() - 20);
     write_run_outputs_evaluating(r, rec, o->out);
+    out_dir.keep();
     const RunStats& s = r.stats;
     std::printf("%zu sweeps (%zu flagged, %zu skipped) in %.2f s (%.1fx real time), avg RMSE %.4f m, map %zu points\n",
                 s.sweeps, s.flagged, s.skipped, s.wall_s, s.realtime_factor, s.avg_rmse_m, s.map_points);

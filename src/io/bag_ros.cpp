@@ -13,6 +13,7 @@
 #include "wearmap/core/error.hpp"
 #include "bag_msgs.hpp"
 #include "bag_scan.hpp"
+#include "slice_assembler.hpp"
 #include "wearmap/io/bag.hpp"
 
 namespace wearmap::detail {
@@ -99,7 +100,9 @@ std::string pick_topic(const std::filesystem::path& path, const std::vector<BagT
   if (found.size() == 1) return found[0];
   if (found.empty() && optional) return "";
   const std::string flag = type == kImuType ? "--imu-topic" : "--lidar-topic";
-  throw Error(path.string(), (found.empty() ? "no " + type + " topic" : "several " + type + " topics, choose one with " + flag) +
+  const std::string several = "several " + type + " topics, choose one with " + flag +
+                              (type == kImuType ? "" : " (or give each rig lidar a `topic:` in rig.yaml)");
+  throw Error(path.string(), (found.empty() ? "no " + type + " topic" : several) +
                                  " (topics: " + topic_list(topics) + ")");
 }
 
@@ -107,11 +110,13 @@ namespace {
 
 class BagSweepStream : public SweepStream {
  public:
-  BagSweepStream(std::shared_ptr<rosbag::Bag> bag, std::filesystem::path path, std::string topic, bool report)
-      : bag_(std::move(bag)), path_(std::move(path)), topic_(std::move(topic)), report_(report),
-        view_(*bag_, rosbag::TopicQuery(topic_)), it_(view_.begin()), total_(view_.size()) {}
+  BagSweepStream(std::shared_ptr<rosbag::Bag> bag, std::filesystem::path path, std::string topic,
+                 const BagSweepOptions& o)
+      : bag_(std::move(bag)), path_(std::move(path)), topic_(std::move(topic)), options_(o),
+        view_(*bag_, rosbag::TopicQuery(topic_)), it_(view_.begin()), total_(view_.size()),
+        slices_(o.split_azimuth_deg) {}
 
-  size_t size_hint() const override { return total_; }
+  size_t size_hint() const override { return options_.slices ? options_.sweeps_hint : total_; }
 
   bool next(Sweep& out) override {
     while (it_ != view_.end()) {
@@ -139,17 +144,21 @@ class BagSweepStream : public SweepStream {
         ++empty_;
         continue;
       }
+      if (options_.slices) {
+        if (slices_.add(std::move(r.cloud), header.stamp() + r.first_point_offset_s, where, out)) return true;
+        continue;
+      }
       out.index = sweeps_++;
       out.t = header.stamp() + r.first_point_offset_s;
       out.cloud = std::move(r.cloud);
       out.source = where;
       return true;
     }
-    if (report_ && !reported_) {
+    if (options_.report_warnings && !reported_) {
       reported_ = true;
       const std::string p = "wearmap: warning: " + path_.string() + " " + topic_ + ": ";
       if (dropped_) std::cerr << p << "dropped " << dropped_ << " NaN/Inf point(s) (is_dense false)\n";
-      if (empty_) std::cerr << p << "skipped " << empty_ << " empty sweep(s)\n";
+      if (empty_ && !options_.slices) std::cerr << p << "skipped " << empty_ << " empty sweep(s)\n";
     }
     return false;
   }
@@ -158,19 +167,21 @@ class BagSweepStream : public SweepStream {
   std::shared_ptr<rosbag::Bag> bag_;
   std::filesystem::path path_;
   std::string topic_;
-  bool report_, reported_ = false;
+  BagSweepOptions options_;
+  bool reported_ = false;
   rosbag::View view_;
   rosbag::View::iterator it_;
   size_t total_ = 0, message_ = 0, sweeps_ = 0, dropped_ = 0, empty_ = 0;
   std::vector<uint8_t> buf_;
+  SliceAssembler slices_;
 };
 
 }  // namespace
 
 std::unique_ptr<SweepStream> open_bag_sweeps(std::shared_ptr<rosbag::Bag> bag, const std::filesystem::path& path,
-                                             const std::string& topic, bool report_warnings) {
+                                             const std::string& topic, const BagSweepOptions& options) {
   try {
-    return std::make_unique<BagSweepStream>(std::move(bag), path, topic, report_warnings);
+    return std::make_unique<BagSweepStream>(std::move(bag), path, topic, options);
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {

@@ -33,10 +33,24 @@ std::vector<BagTopic> bag_topics(const rosbag::Bag& bag);
 std::string pick_topic(const std::filesystem::path& path, const std::vector<BagTopic>& topics,
                        const std::string& wanted, const std::string& type, bool optional);
 
+struct BagSweepOptions {
+  bool report_warnings = false;  // NaN points dropped, empty sweeps skipped (stderr, at the end)
+  // Each message a slice of a rotation (a driver publishing one PointCloud2 per packet): the
+  // slices are joined into whole rotations (SliceAssembler), split at split_azimuth_deg.
+  bool slices = false;
+  double split_azimuth_deg = 0.0;
+  size_t sweeps_hint = 0;  // size_hint() with slices
+};
+
 // Sweeps of one PointCloud2 topic, streamed message by message. Sweep::t = header stamp + the
-// smallest per-point time (so cloud.time starts at 0); without per-point times, the stamp.
+// smallest per-point time (so cloud.time starts at 0); without per-point times, the stamp. With
+// slices, a point without a time of its own is at its message's stamp.
 std::unique_ptr<SweepStream> open_bag_sweeps(std::shared_ptr<rosbag::Bag> bag, const std::filesystem::path& path,
-                                             const std::string& topic, bool report_warnings);
+                                             const std::string& topic, const BagSweepOptions& options);
+
+// A topic faster than this (messages per second) holds slices of rotations: spinning LiDARs turn
+// at 5-20 Hz.
+inline constexpr double kSliceTopicHz = 30.0;
 
 struct ImuReadStats {
   size_t messages = 0, no_orientation = 0, non_finite = 0, duplicate_stamps = 0;

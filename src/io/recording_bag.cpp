@@ -2,6 +2,9 @@
 #ifdef WEARMAP_WITH_ROS
 #include <rosbag/bag.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <iomanip>
 #include <ostream>
 #include <sstream>
@@ -21,27 +24,105 @@ std::string fixed(double v, int digits) {
 }
 }  // namespace
 
+namespace {
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::vector<std::string> split_commas(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+const BagTopic* find_topic(const std::vector<BagTopic>& topics, const std::string& name) {
+  for (const auto& t : topics)
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+double topic_hz(const BagTopic& t) { return t.messages > 1 && t.end > t.begin ? (t.messages - 1) / (t.end - t.begin) : 0.0; }
+
+// The PointCloud2 topic of rig lidar i: given (--lidar-topic's i-th entry, else the rig's `topic:`),
+// else the one untaken topic whose name holds the lidar's name, else (first lidar) the only one.
+// "" when a further lidar has none: it is left out, with a warning.
+std::string lidar_topic(const std::filesystem::path& path, const std::vector<BagTopic>& topics, const Rig& rig,
+                        size_t i, const std::string& given, const std::vector<std::string>& taken) {
+  if (!given.empty()) return pick_topic(path, topics, given, kPointCloud2Type, false);
+  std::vector<std::string> free, named;
+  for (const auto& t : topics) {
+    if (t.type != kPointCloud2Type || std::find(taken.begin(), taken.end(), t.name) != taken.end()) continue;
+    free.push_back(t.name);
+    if (rig.lidars.size() > 1 && lower(t.name).find(lower(rig.lidars[i].name)) != std::string::npos)
+      named.push_back(t.name);
+  }
+  if (named.size() == 1) return named[0];
+  if (i > 0) return "";
+  if (rig.lidars.size() == 1 || free.size() == 1) return pick_topic(path, topics, "", kPointCloud2Type, false);
+  throw Error(path.string(), "several " + std::string(kPointCloud2Type) + " topics and none named after rig lidar '" +
+                                 rig.lidars[0].name + "': give each rig lidar a `topic:` in rig.yaml, or choose one with --lidar-topic");
+}
+
+// Rotations per second of a slice topic, from the first two whole sweeps (0 when it has fewer).
+double peek_rotation_hz(const std::filesystem::path& path, const std::string& topic, double split_azimuth_deg) {
+  BagSweepOptions o;
+  o.slices = true;
+  o.split_azimuth_deg = split_azimuth_deg;
+  auto s = open_bag_sweeps(open_bag(path), path, topic, o);
+  Sweep a, b;
+  return s->next(a) && s->next(b) && b.t > a.t ? 1.0 / (b.t - a.t) : 0.0;
+}
+}  // namespace
+
 Recording open_bag_recording(const std::filesystem::path& path, const RecordingOptions& options) {
   Recording rec;
   rec.kind = "bag";
   rec.source = path;
   auto bag = open_bag(path);
   const auto topics = bag_topics(*bag);
-  const std::string lidar = pick_topic(path, topics, options.lidar_topic, kPointCloud2Type, false);
-  // An imu.csv given on the command line replaces the bag's Imu topic.
-  const std::string imu = options.imu_path ? "" : pick_topic(path, topics, options.imu_topic, kImuType, true);
   rec.rig = options.rig_path ? read_rig(*options.rig_path) : default_rig();
   if (rec.rig.lidars.empty()) throw Error(options.rig_path->string(), "the rig has no lidar");
-  if (rec.rig.lidars.size() > 1) {
-    rec.warnings.push_back(path.string() + ": reading one lidar topic (" + lidar + ") as rig lidar '" +
-                           rec.rig.lidars[0].name + "'; the other rig lidars are ignored");
-    rec.rig.lidars.resize(1);
+  // An imu.csv given on the command line replaces the bag's Imu topic.
+  const std::string imu = options.imu_path ? "" : pick_topic(path, topics, options.imu_topic, kImuType, true);
+  const std::vector<std::string> given = split_commas(options.lidar_topic);
+  if (given.size() > rec.rig.lidars.size())
+    throw usage_error("--lidar-topic", std::to_string(given.size()) + " topics for " +
+                                           std::to_string(rec.rig.lidars.size()) + " rig lidar(s)");
+  std::vector<std::string> chosen;
+  std::vector<LidarConfig> kept;
+  for (size_t i = 0; i < rec.rig.lidars.size(); ++i) {
+    LidarConfig lidar = rec.rig.lidars[i];
+    const std::string topic = lidar_topic(path, topics, rec.rig, i, i < given.size() ? given[i] : lidar.topic, chosen);
+    if (topic.empty()) {
+      rec.warnings.push_back(path.string() + ": rig lidar '" + lidar.name + "' has no " + kPointCloud2Type +
+                             " topic (give it a `topic:` in rig.yaml); reading " + std::to_string(chosen.size()) +
+                             " lidar topic(s): " + chosen[0] + (chosen.size() > 1 ? ", ..." : ""));
+      continue;
+    }
+    chosen.push_back(topic);
+    lidar.topic = topic;
+    const BagTopic& t = *find_topic(topics, topic);
+    BagSweepOptions o;
+    o.report_warnings = true;
+    o.slices = topic_hz(t) > kSliceTopicHz;
+    o.split_azimuth_deg = options.split_azimuth_deg;
+    const double rate = o.slices ? peek_rotation_hz(path, topic, o.split_azimuth_deg) : topic_hz(t);
+    if (o.slices && rate > 0) o.sweeps_hint = static_cast<size_t>(std::floor((t.end - t.begin) * rate));
+    if (!options.rig_path && rate > 0) {
+      lidar.rate_hz = std::round(10.0 * rate) / 10.0;
+    } else if (rate > 0 && std::abs(rate - lidar.rate_hz) > 0.2 * lidar.rate_hz) {
+      rec.warnings.push_back(path.string() + ": " + topic + " turns at " + fixed(rate, 1) + " Hz, the rig says " +
+                             fixed(lidar.rate_hz, 1) + " Hz");
+    }
+    // Each lidar on a Bag of its own: a Bag caches one decompressed chunk, which two topics read
+    // in turn would take from each other.
+    rec.lidars.push_back(open_bag_sweeps(i == 0 ? bag : open_bag(path), path, topic, o));
+    kept.push_back(lidar);
   }
-  if (!options.rig_path) {
-    for (const auto& t : topics)
-      if (t.name == lidar && t.messages > 1 && t.end > t.begin)
-        rec.rig.lidars[0].rate_hz = std::round(10.0 * (t.messages - 1) / (t.end - t.begin)) / 10.0;
-  }
+  rec.rig.lidars = kept;
   if (options.imu_path) {
     rec.imu = read_imu_csv(*options.imu_path);
   } else if (!imu.empty()) {
@@ -49,7 +130,6 @@ Recording open_bag_recording(const std::filesystem::path& path, const RecordingO
     rec.imu = read_bag_imu(*bag, imu, st);
     for (auto& w : st.warnings(imu)) rec.warnings.push_back(path.string() + ": " + w);
   }
-  rec.lidars.push_back(open_bag_sweeps(bag, path, lidar, true));
   return rec;
 }
 
@@ -80,6 +160,7 @@ void describe_bag(const std::filesystem::path& path, std::ostream& out) {
       const double span = t.end - t.begin;
       out << " over " << fixed(span, 3) << " s";
       if (span > 0) out << " (" << fixed((t.messages - 1) / span, 2) << " Hz)";
+      if (t.type == kPointCloud2Type && topic_hz(t) > kSliceTopicHz) out << ", slices of rotations (joined into sweeps)";
     }
     out << "\n";
   }

@@ -1,9 +1,11 @@
 // A VLP-16 pcap as a Recording (kind "pcap") and its description for `wearmap info`.
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <ostream>
 #include <sstream>
 
+#include "pcap_reader.hpp"
 #include "recording_internal.hpp"
 #include "velodyne_position.hpp"
 #include "wearmap/core/error.hpp"
@@ -39,28 +41,69 @@ std::string fixed(double v, int digits) {
 }
 }  // namespace
 
+namespace {
+// The UDP ports the capture's Velodyne data packets go to (1206-byte payloads), in the order first
+// seen, from its first `records` records.
+std::vector<int> data_ports(const std::filesystem::path& pcap, size_t records) {
+  PcapReader reader(pcap);
+  UdpDatagram dg;
+  RecordKind kind;
+  std::vector<int> ports;
+  for (size_t k = 0; k < records && reader.next(dg, kind); ++k)
+    if (kind == RecordKind::Udp && dg.size == kVelodyneDataBytes &&
+        std::find(ports.begin(), ports.end(), dg.dst_port) == ports.end())
+      ports.push_back(dg.dst_port);
+  return ports;
+}
+}  // namespace
+
 Recording open_pcap_recording(const std::filesystem::path& pcap, const RecordingOptions& options) {
   Recording rec;
   rec.kind = "pcap";
   rec.source = pcap;
-  PcapOptions po = pcap_options(options);
-  const double rate = peek_rotation_hz(pcap, po);
   rec.rig = options.rig_path ? read_rig(*options.rig_path) : default_rig();
   if (rec.rig.lidars.empty()) throw Error(options.rig_path->string(), "the rig has no lidar");
-  if (rec.rig.lidars.size() > 1) {
-    rec.warnings.push_back(pcap.string() + ": a pcap holds one lidar; using rig lidar '" + rec.rig.lidars[0].name +
-                           "', ignoring the other " + std::to_string(rec.rig.lidars.size() - 1));
-    rec.rig.lidars.resize(1);
+  // The data port of each rig lidar: its `port:`, else (the first) --port; a further lidar without
+  // one takes the capture's only other data port, or is left out.
+  std::vector<int> ports;
+  for (const auto& l : rec.rig.lidars) ports.push_back(l.port ? l.port : 0);
+  if (!ports[0]) ports[0] = options.pcap_port;
+  if (rec.rig.lidars.size() > 1 && std::count(ports.begin(), ports.end(), 0) > 0) {
+    std::vector<int> others;
+    for (int p : data_ports(pcap, 20000))
+      if (std::find(ports.begin(), ports.end(), p) == ports.end()) others.push_back(p);
+    for (int& p : ports)
+      if (!p && others.size() == 1) p = others[0], others.clear();
   }
-  LidarConfig& lidar = rec.rig.lidars[0];
-  if (!options.rig_path && rate > 0) {
-    lidar.rate_hz = std::round(rate * 10.0) / 10.0;
-  } else if (rate > 0 && std::abs(rate - lidar.rate_hz) > 0.2 * lidar.rate_hz) {
-    rec.warnings.push_back(pcap.string() + ": the sensor turns at " + fixed(rate, 1) + " Hz, the rig says " +
-                           fixed(lidar.rate_hz, 1) + " Hz");
+  std::vector<LidarConfig> kept;
+  std::vector<int> kept_ports;
+  for (size_t i = 0; i < ports.size(); ++i) {
+    if (!ports[i]) {
+      rec.warnings.push_back(pcap.string() + ": rig lidar '" + rec.rig.lidars[i].name +
+                             "' has no data port in the capture (give it a `port:` in rig.yaml); left out");
+      continue;
+    }
+    kept.push_back(rec.rig.lidars[i]);
+    kept_ports.push_back(ports[i]);
   }
-  po.report_warnings = true;
-  rec.lidars.push_back(std::make_unique<Vlp16PcapStream>(pcap, po));
+  for (size_t i = 0; i < kept.size(); ++i) {
+    PcapOptions po = pcap_options(options);
+    po.port = kept_ports[i];
+    for (int p : kept_ports)
+      if (p != po.port) po.sibling_ports.push_back(p);
+    const double rate = peek_rotation_hz(pcap, po);
+    LidarConfig& lidar = kept[i];
+    lidar.port = po.port;
+    if (!options.rig_path && rate > 0) {
+      lidar.rate_hz = std::round(rate * 10.0) / 10.0;
+    } else if (rate > 0 && std::abs(rate - lidar.rate_hz) > 0.2 * lidar.rate_hz) {
+      rec.warnings.push_back(pcap.string() + ": the sensor on port " + std::to_string(po.port) + " turns at " +
+                             fixed(rate, 1) + " Hz, the rig says " + fixed(lidar.rate_hz, 1) + " Hz");
+    }
+    po.report_warnings = true;
+    rec.lidars.push_back(std::make_unique<Vlp16PcapStream>(pcap, po));
+  }
+  rec.rig.lidars = kept;
   if (options.imu_path) rec.imu = read_imu_csv(*options.imu_path);
   return rec;
 }

@@ -32,13 +32,20 @@ Rig read_rig(const std::filesystem::path& path) {
     if (!lidars || !lidars.IsSequence() || lidars.size() == 0)
       throw Error(file, "rig needs a non-empty list 'lidars'");
     for (const auto& l : lidars) {
-      check_keys(file, l, {"name", "dir", "model", "rate_hz", "T_body_sensor"}, "lidars entry");
+      check_keys(file, l, {"name", "dir", "model", "rate_hz", "T_body_sensor", "topic", "port"}, "lidars entry");
       LidarConfig c;
       c.name = l["name"] ? l["name"].as<std::string>() : "lidar" + std::to_string(rig.lidars.size() + 1);
       c.dir = l["dir"] ? l["dir"].as<std::string>() : (rig.lidars.empty() ? "lidar" : "lidar" + std::to_string(rig.lidars.size() + 1));
       if (l["model"]) c.model = l["model"].as<std::string>();
       if (l["rate_hz"]) c.rate_hz = get_double(file, l["rate_hz"], "rate_hz");
       if (!(c.rate_hz > 0)) throw Error(yaml_where(file, l), "rate_hz must be > 0");
+      if (l["topic"]) c.topic = l["topic"].as<std::string>();
+      if (l["port"]) {
+        const double port = get_double(file, l["port"], "port");
+        if (!(port >= 1 && port <= 65535) || port != std::floor(port))
+          throw Error(yaml_where(file, l["port"]), "port must be a UDP port 1..65535");
+        c.port = static_cast<int>(port);
+      }
       if (!l["T_body_sensor"]) throw Error(yaml_where(file, l), "lidar '" + c.name + "' has no T_body_sensor (missing extrinsic)");
       c.T_body_sensor = get_pose(file, l["T_body_sensor"], "T_body_sensor");
       rig.lidars.push_back(c);
@@ -77,6 +84,8 @@ void write_rig(const std::filesystem::path& path, const Rig& rig) {
   for (const auto& l : rig.lidars) {
     s << "  - name: " << l.name << "\n    dir: " << l.dir << "\n    model: " << l.model << "\n    rate_hz: " << l.rate_hz
       << "\n    T_body_sensor: " << pose_yaml(l.T_body_sensor) << "\n";
+    if (!l.topic.empty()) s << "    topic: " << l.topic << "\n";
+    if (l.port) s << "    port: " << l.port << "\n";
   }
   if (rig.imu) {
     s << "imu:\n  T_body_sensor: " << pose_yaml(rig.imu->T_body_sensor) << "\n  roll_pitch_stddev_deg: "

@@ -58,6 +58,9 @@ struct Vlp16PcapStream::Impl {
         }
         continue;
       }
+      if (dg.dst_port != options.port && dg.size == kVelodyneDataBytes &&
+          std::find(options.sibling_ports.begin(), options.sibling_ports.end(), dg.dst_port) != options.sibling_ports.end())
+        continue;
       if (dg.dst_port != options.port || dg.size != kVelodyneDataBytes) {
         ++stats.other_packets;
         continue;

@@ -21,15 +21,23 @@ namespace fs = std::filesystem;
 
 namespace wearmap {
 
-void prepare_output_dir(const fs::path& out, bool force) {
+CreatedDirGuard::~CreatedDirGuard() {
+  if (!created_) return;
   std::error_code ec;
-  if (fs::exists(out, ec)) {
+  fs::remove_all(dir_, ec);
+}
+
+bool prepare_output_dir(const fs::path& out, bool force) {
+  std::error_code ec;
+  const bool existed = fs::exists(out, ec);
+  if (existed) {
     if (!fs::is_directory(out, ec)) throw usage_error(out.string(), "--out exists and is not a directory");
     if (!fs::is_empty(out, ec) && !force)
       throw usage_error(out.string(), "--out exists and is not empty (use --force to write into it)");
   }
   fs::create_directories(out, ec);
   if (ec) throw Error(out.string(), "cannot create the output directory: " + ec.message());
+  return !existed;
 }
 
 void write_cloud_atomic(const fs::path& path, const PointCloud& cloud) {

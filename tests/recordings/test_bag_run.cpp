@@ -8,7 +8,10 @@
 #include <fstream>
 
 #include "bag_fixture.hpp"
+#include <nlohmann/json.hpp>
+
 #include "wearmap/core/pose.hpp"
+#include "wearmap/eval/trajectory_metrics.hpp"
 #include "wearmap/io/cloud_io.hpp"
 #include "wearmap/io/dataset.hpp"
 #include "wearmap/io/tum.hpp"
@@ -25,10 +28,12 @@ std::string num(double v) {
   return b;
 }
 
-// lidar/*.pcd + times.txt + imu.csv -> the text layout make_test_bag.py reads.
-void export_for_bag(const fs::path& dataset, const fs::path& src) {
-  const auto files = list_sweep_files(dataset / "lidar");
-  const auto times = read_times(dataset / "lidar" / "times.txt");
+// <lidar>/*.pcd + times.txt (+ imu.csv) -> the text layout make_test_bag.py reads.
+void export_for_bag(const fs::path& dataset, const fs::path& src, const std::string& lidar = "lidar",
+                    bool with_imu = true) {
+  fs::create_directories(src);
+  const auto files = list_sweep_files(dataset / lidar);
+  const auto times = read_times(dataset / lidar / "times.txt");
   ASSERT_EQ(files.size(), times.size());
   std::ofstream stamps(src / "stamps.txt");
   for (size_t k = 0; k < files.size(); ++k) {
@@ -41,6 +46,7 @@ void export_for_bag(const fs::path& dataset, const fs::path& src) {
       out << num(c.xyz[i].x()) << "," << num(c.xyz[i].y()) << "," << num(c.xyz[i].z()) << "," << num(c.intensity[i])
           << "," << c.ring[i] << "," << num(c.time[i]) << "\n";
   }
+  if (!with_imu) return;
   std::ofstream imu(src / "imu.csv");
   imu << "sec,nsec,qw,qx,qy,qz,wx,wy,wz,ax,ay,az,cov0\n";
   for (const ImuSample& s : read_imu_csv(dataset / "imu.csv")) {
@@ -95,4 +101,52 @@ TEST(BagRun, ReproducesTheDatasetFolderRunWithin1cmAnd0p1deg) {
   EXPECT_LT(max_t, 1e-2) << "max translation difference between the bag and the folder run (m)";
   EXPECT_LT(sum_t / a.size(), 2e-3) << "mean translation difference between the bag and the folder run (m)";
   EXPECT_LT(max_r, 0.1) << "max rotation difference between the bag and the folder run (deg)";
+}
+
+// Cartographer's 3D backpack bags: two VLP-16s on two PointCloud2 topics, each message one packet's
+// slice of a rotation (x y z intensity, no ring, no per-point time), and an Imu topic. Here: a
+// simulated walk with both lidars written so (76 slices per rotation, ~755 messages a second per
+// topic), the rig naming the lidars 'horizontal' and 'vertical' (found in the topic names).
+// The sweeps are joined again (split where the azimuth crosses 0, not where the simulator began
+// them) and both lidars are mapped: the trajectory is checked against the ground truth, with the
+// folder run (whole sweeps, per-point times) as the yardstick: ATE (SE(3)-aligned) <= 2 cm and
+// within 1 cm of the folder run's; without per-point times each point takes its slice's stamp
+// (<= 1.3 ms late, ~2 mm at walking speed).
+TEST(BagRun, TwoLidarTopicsOfPacketSlicesAreJoinedIntoSweepsAndBothMapped) {
+  if (!python_rosbag_available()) GTEST_SKIP() << "/usr/bin/python3 cannot import rosbag (python3-rosbag missing)";
+  TempDir tmp("bagslices");
+  const fs::path ds = tmp.path / "sim", bag = tmp.path / "walk.bag";
+  ASSERT_EQ(run("simulate --out '" + ds.string() + "' --duration 4 --seed 5"), 0);
+  export_for_bag(ds, tmp.path / "src");
+  export_for_bag(ds, tmp.path / "src2", "lidar2", false);
+  ASSERT_EQ(run_make_test_bag(tmp.path / "src", bag,
+                              "--layout xyzi --slices 76 --compression lz4 --lidar-topic /horizontal_laser_3d --src2 '" +
+                                  (tmp.path / "src2").string() + "' --lidar2-topic /vertical_laser_3d --imu-topic /imu"),
+            0);
+  const fs::path out_ds = tmp.path / "run_ds", out_bag = tmp.path / "run_bag";
+  ASSERT_EQ(run("run '" + ds.string() + "' --out '" + out_ds.string() + "' --evaluate false"), 0);
+  ASSERT_EQ(run("run '" + bag.string() + "' --rig '" + (ds / "rig.yaml").string() + "' --out '" + out_bag.string() +
+                "' --evaluate false"),
+            0);
+  const auto summary = [](const fs::path& dir) { return nlohmann::json::parse(std::ifstream(dir / "summary.json")); };
+  const auto s_ds = summary(out_ds), s_bag = summary(out_bag);
+  // 40 sweeps a lidar; the joined ones lose the partial turns at both ends of each topic.
+  const int read_ds = s_ds["sweeps"]["read"], read_bag = s_bag["sweeps"]["read"];
+  EXPECT_EQ(read_ds, 40);
+  EXPECT_GE(read_bag, read_ds - 2);
+  EXPECT_LE(read_bag, read_ds - 1);
+  const int merged_bag = s_bag["sweeps"]["secondary_merged"];
+  EXPECT_GE(merged_bag, read_bag - 2) << "the vertical lidar's sweeps are in the map";
+
+  const Trajectory gt = read_tum(ds / "groundtruth.tum");
+  const Trajectory bag_stamped = read_tum(out_bag / "trajectory.tum");
+  Trajectory bag_traj;
+  for (size_t i = 0; i < bag_stamped.size(); ++i) bag_traj.push_back(bag_stamped[i].t - kBagEpoch, bag_stamped[i].T);
+  const AteResult a_ds = compute_ate(read_tum(out_ds / "trajectory.tum"), gt, true);
+  const AteResult a_bag = compute_ate(bag_traj, gt, true);
+  EXPECT_GE(a_bag.pairs, static_cast<size_t>(read_bag));
+  EXPECT_LT(a_bag.rmse_m, 0.02) << "bag run ATE (m); folder run " << a_ds.rmse_m;
+  EXPECT_LT(a_bag.rmse_m, a_ds.rmse_m + 0.01) << "bag run ATE (m) vs the folder run's";
+  std::printf("slices bag: %d sweeps, %d vertical merged; ATE %.4f m (folder run %.4f m, %d sweeps)\n", read_bag,
+              merged_bag, a_bag.rmse_m, a_ds.rmse_m, read_ds);
 }

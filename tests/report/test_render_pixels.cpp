@@ -4,6 +4,7 @@
 // UTM-sized coordinates (the depth buffer holds floats from a reference depth: absolute floats
 // would round a northing of 5e6 m to 0.5 m and merge every depth of the side view).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -29,7 +30,10 @@ void expect_nearest_points_drawn(const Eigen::Vector3d& offset) {
     c.sweep.push_back(i % 997);
   }
   c.xyz[17].z() = std::numeric_limits<double>::quiet_NaN();  // not drawn
-  const auto dir = std::filesystem::temp_directory_path() / "wearmap_test_render_pixels";
+  // A folder of its own: ctest runs the two tests of this file at once, in two processes.
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("wearmap_test_render_pixels_" + std::to_string(::getpid()) + "_" +
+                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
   std::filesystem::create_directories(dir);
   for (View view : {View::Top, View::Side})
     for (double max_z : {std::numeric_limits<double>::infinity(), 1.2}) {

@@ -17,6 +17,8 @@ struct LidarConfig {
   std::string model = "VLP-16";
   double rate_hz = 10.0;
   Eigen::Isometry3d T_body_sensor = Eigen::Isometry3d::Identity();
+  std::string topic;  // ROS bag input: the lidar's PointCloud2 topic ("" = found by name or the only one)
+  int port = 0;       // pcap input: the lidar's UDP data port (0 = --port, 2368)
 };
 
 struct ImuConfig {

@@ -115,6 +115,7 @@ struct PcapOptions {
   VelodyneConfig velodyne;
   bool keep_partial = false;  // also return the first / last rotation the capture cut
   bool report_warnings = false;  // print the skip counts to stderr once the stream ends
+  std::vector<int> sibling_ports;  // data ports of the other lidars in the capture: skipped, not counted
 };
 
 struct PcapStats {

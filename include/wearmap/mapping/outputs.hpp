@@ -11,7 +11,23 @@
 namespace wearmap {
 
 // Creates `out`; throws usage_error when it exists and is not an empty directory, unless force.
-void prepare_output_dir(const std::filesystem::path& out, bool force);
+// Returns whether it created the folder.
+bool prepare_output_dir(const std::filesystem::path& out, bool force);
+
+// An output folder a command created (prepare_output_dir returned true) is removed again, with
+// whatever is in it, when the guard goes out of scope before keep(): a failed run leaves nothing.
+class CreatedDirGuard {
+ public:
+  CreatedDirGuard(std::filesystem::path dir, bool created) : dir_(std::move(dir)), created_(created) {}
+  ~CreatedDirGuard();
+  CreatedDirGuard(const CreatedDirGuard&) = delete;
+  CreatedDirGuard& operator=(const CreatedDirGuard&) = delete;
+  void keep() { created_ = false; }
+
+ private:
+  std::filesystem::path dir_;
+  bool created_;
+};
 
 std::string frames_csv(const RunResult& result);
 std::string summary_json(const RunResult& result);
