@@ -27,6 +27,13 @@ class Reader {
     pos_ += n;
     return s;
   }
+  // n bytes (a fixed-size uint8[n]) that stay in the buffer.
+  const uint8_t* fixed_bytes(size_t n) {
+    need(n);
+    const uint8_t* p = b_.data() + pos_;
+    pos_ += n;
+    return p;
+  }
   // A uint8[] whose bytes stay in the buffer.
   const uint8_t* bytes(size_t& n) {
     n = get<uint32_t>();
@@ -90,6 +97,22 @@ void parse_imu(const std::vector<uint8_t>& bytes, ImuMessage& m) {
   for (int i = 0; i < 3; ++i) m.linear_acceleration[i] = r.get<double>();
   for (double& c : m.linear_acceleration_covariance) c = r.get<double>();
   r.finish("Imu");
+}
+
+void parse_velodyne_scan(const std::vector<uint8_t>& bytes, RosHeader& header, std::vector<VelodynePacketRef>& packets) {
+  Reader r(bytes);
+  r.header(header);
+  const uint32_t n = r.get<uint32_t>();
+  // Each packet takes 8 + 1206 bytes: a count the message cannot hold is damage, not a reason to allocate.
+  if (n > bytes.size() / (8 + kVelodyneScanPacketBytes))
+    throw Error("", "VelodyneScan declares " + std::to_string(n) + " packets in " + std::to_string(bytes.size()) + " bytes");
+  packets.resize(n);
+  for (auto& p : packets) {
+    const uint32_t sec = r.get<uint32_t>(), nsec = r.get<uint32_t>();
+    p.stamp = sec + nsec * 1e-9;
+    p.data = r.fixed_bytes(kVelodyneScanPacketBytes);
+  }
+  r.finish("VelodyneScan");
 }
 
 }  // namespace wearmap::detail

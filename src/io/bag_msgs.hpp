@@ -1,5 +1,5 @@
 #pragma once
-// Internal: ROS1 serialized sensor_msgs/PointCloud2 and sensor_msgs/Imu, decoded directly from the
+// Internal: ROS1 serialized sensor_msgs/PointCloud2, sensor_msgs/Imu and velodyne_msgs/VelodyneScan, decoded directly from the
 // message bytes a bag stores (ROS serialization: little endian, uint32-length-prefixed strings and
 // arrays). Decoding them here, rather than through the generated sensor_msgs headers, keeps the
 // ROS message headers (which do not compile as C++20) out of wearmap.
@@ -17,6 +17,7 @@ namespace wearmap::detail {
 // md5sums of the message definitions (as rosbag records them per connection).
 inline constexpr const char* kPointCloud2Md5 = "1158d486dd51d683ce2f1be655c3c181";
 inline constexpr const char* kImuMd5 = "6a62c6daae103f4ff57a132d6f95cec2";
+inline constexpr const char* kVelodyneScanMd5 = "50804fc9533a0e579e6322c04ae70566";
 
 struct RosHeader {
   uint32_t seq = 0, sec = 0, nsec = 0;
@@ -35,5 +36,13 @@ struct ImuMessage {
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero(), linear_acceleration = Eigen::Vector3d::Zero();
 };
 void parse_imu(const std::vector<uint8_t>& bytes, ImuMessage& out);
+
+// velodyne_msgs/VelodyneScan: the header, then VelodynePacket[] (time stamp, uint8[1206] data).
+struct VelodynePacketRef {
+  double stamp = 0.0;
+  const uint8_t* data = nullptr;  // 1206 bytes, in the message buffer
+};
+inline constexpr size_t kVelodyneScanPacketBytes = 1206;
+void parse_velodyne_scan(const std::vector<uint8_t>& bytes, RosHeader& header, std::vector<VelodynePacketRef>& packets);
 
 }  // namespace wearmap::detail

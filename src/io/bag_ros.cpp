@@ -26,8 +26,18 @@ std::string topic_list(const std::vector<BagTopic>& topics) {
 }
 
 double stamp(const ros::Time& t) { return t.toSec(); }
+}  // namespace
 
-// The serialized message, after checking its type and definition (md5) are the expected ones.
+bool is_lidar_type(const std::string& type) { return type == kPointCloud2Type || type == kVelodyneScanType; }
+
+std::vector<std::string> prefer_clouds(const std::vector<std::string>& names, const std::vector<BagTopic>& topics) {
+  std::vector<std::string> clouds;
+  for (const auto& n : names)
+    for (const auto& t : topics)
+      if (t.name == n && t.type == kPointCloud2Type) clouds.push_back(n);
+  return clouds.size() == 1 ? clouds : names;
+}
+
 void message_bytes(const rosbag::MessageInstance& m, const char* type, const char* md5, const std::string& where,
                    std::vector<uint8_t>& buf) {
   if (m.getDataType() != type) throw Error(where, "holds a " + m.getDataType() + ", expected " + type);
@@ -36,7 +46,6 @@ void message_bytes(const rosbag::MessageInstance& m, const char* type, const cha
   ros::serialization::OStream s(buf.data(), static_cast<uint32_t>(buf.size()));
   m.write(s);
 }
-}  // namespace
 
 std::shared_ptr<rosbag::Bag> open_bag(const std::filesystem::path& path) {
   std::error_code ec;
@@ -85,10 +94,11 @@ std::vector<BagTopic> bag_topics(const rosbag::Bag& bag) {
 
 std::string pick_topic(const std::filesystem::path& path, const std::vector<BagTopic>& topics,
                        const std::string& wanted, const std::string& type, bool optional) {
+  const auto matches = [&type](const BagTopic& t) { return type == kLidarTypes ? is_lidar_type(t.type) : t.type == type; };
   if (!wanted.empty()) {
     for (const auto& t : topics) {
       if (t.name != wanted) continue;
-      if (t.type != type)
+      if (!matches(t))
         throw Error(path.string(), "topic " + wanted + " has type " + t.type + ", expected " + type);
       return wanted;
     }
@@ -96,14 +106,17 @@ std::string pick_topic(const std::filesystem::path& path, const std::vector<BagT
   }
   std::vector<std::string> found;
   for (const auto& t : topics)
-    if (t.type == type) found.push_back(t.name);
+    if (matches(t)) found.push_back(t.name);
+  if (type == kLidarTypes) found = prefer_clouds(found, topics);
   if (found.size() == 1) return found[0];
   if (found.empty() && optional) return "";
   const std::string flag = type == kImuType ? "--imu-topic" : "--lidar-topic";
-  const std::string several = "several " + type + " topics, choose one with " + flag +
-                              (type == kImuType ? "" : " (or give each rig lidar a `topic:` in rig.yaml)");
-  throw Error(path.string(), (found.empty() ? "no " + type + " topic" : several) +
-                                 " (topics: " + topic_list(topics) + ")");
+  const bool lidar = type == kLidarTypes;
+  const std::string what = lidar ? "lidar topic" : type + " topic";
+  const std::string several = "several " + what + "s, choose one with " + flag +
+                              (lidar ? " (or give each rig lidar a `topic:` in rig.yaml)" : "");
+  throw Error(path.string(), (found.empty() ? "no " + what : several) +
+                                 " (" + (lidar ? std::string(kLidarTypes) + "; " : "") + "topics: " + topic_list(topics) + ")");
 }
 
 namespace {

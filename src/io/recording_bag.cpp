@@ -46,34 +46,50 @@ const BagTopic* find_topic(const std::vector<BagTopic>& topics, const std::strin
 
 double topic_hz(const BagTopic& t) { return t.messages > 1 && t.end > t.begin ? (t.messages - 1) / (t.end - t.begin) : 0.0; }
 
-// The PointCloud2 topic of rig lidar i: given (--lidar-topic's i-th entry, else the rig's `topic:`),
+// The lidar topic (PointCloud2 or VelodyneScan) of rig lidar i: given (--lidar-topic's i-th entry, else the rig's `topic:`),
 // else the one untaken topic whose name holds the lidar's name, else (first lidar) the only one.
 // "" when a further lidar has none: it is left out, with a warning.
 std::string lidar_topic(const std::filesystem::path& path, const std::vector<BagTopic>& topics, const Rig& rig,
                         size_t i, const std::string& given, const std::vector<std::string>& taken) {
-  if (!given.empty()) return pick_topic(path, topics, given, kPointCloud2Type, false);
+  if (!given.empty()) return pick_topic(path, topics, given, kLidarTypes, false);
   std::vector<std::string> free, named;
   for (const auto& t : topics) {
-    if (t.type != kPointCloud2Type || std::find(taken.begin(), taken.end(), t.name) != taken.end()) continue;
+    if (!is_lidar_type(t.type) || std::find(taken.begin(), taken.end(), t.name) != taken.end()) continue;
     free.push_back(t.name);
     if (rig.lidars.size() > 1 && lower(t.name).find(lower(rig.lidars[i].name)) != std::string::npos)
       named.push_back(t.name);
   }
+  named = prefer_clouds(named, topics);
   if (named.size() == 1) return named[0];
   if (i > 0) return "";
-  if (rig.lidars.size() == 1 || free.size() == 1) return pick_topic(path, topics, "", kPointCloud2Type, false);
-  throw Error(path.string(), "several " + std::string(kPointCloud2Type) + " topics and none named after rig lidar '" +
+  if (rig.lidars.size() == 1 || prefer_clouds(free, topics).size() == 1)
+    return pick_topic(path, topics, "", kLidarTypes, false);
+  throw Error(path.string(), "several lidar topics (" + std::string(kLidarTypes) + ") and none named after rig lidar '" +
                                  rig.lidars[0].name + "': give each rig lidar a `topic:` in rig.yaml, or choose one with --lidar-topic");
 }
 
-// Rotations per second of a slice topic, from the first two whole sweeps (0 when it has fewer).
-double peek_rotation_hz(const std::filesystem::path& path, const std::string& topic, double split_azimuth_deg) {
-  BagSweepOptions o;
-  o.slices = true;
-  o.split_azimuth_deg = split_azimuth_deg;
-  auto s = open_bag_sweeps(open_bag(path), path, topic, o);
+// Rotations per second of a stream, from its first two sweeps (0 when it has fewer).
+double peek_rotation_hz(SweepStream& s) {
   Sweep a, b;
-  return s->next(a) && s->next(b) && b.t > a.t ? 1.0 / (b.t - a.t) : 0.0;
+  return s.next(a) && s.next(b) && b.t > a.t ? 1.0 / (b.t - a.t) : 0.0;
+}
+
+// The sweeps of one lidar topic (report: the counted skips on stderr at its end).
+std::unique_ptr<SweepStream> lidar_stream(std::shared_ptr<rosbag::Bag> bag, const std::filesystem::path& path,
+                                          const BagTopic& t, const RecordingOptions& options, bool report,
+                                          size_t sweeps_hint) {
+  if (t.type == kVelodyneScanType) {
+    VelodyneConfig c;
+    c.split_azimuth_deg = options.split_azimuth_deg;
+    c.returns = return_selection_from_string(options.return_mode);
+    return open_bag_packet_sweeps(std::move(bag), path, t.name, c, report, sweeps_hint);
+  }
+  BagSweepOptions o;
+  o.report_warnings = report;
+  o.slices = topic_hz(t) > kSliceTopicHz;
+  o.split_azimuth_deg = options.split_azimuth_deg;
+  o.sweeps_hint = sweeps_hint;
+  return open_bag_sweeps(std::move(bag), path, t.name, o);
 }
 }  // namespace
 
@@ -97,20 +113,17 @@ Recording open_bag_recording(const std::filesystem::path& path, const RecordingO
     LidarConfig lidar = rec.rig.lidars[i];
     const std::string topic = lidar_topic(path, topics, rec.rig, i, i < given.size() ? given[i] : lidar.topic, chosen);
     if (topic.empty()) {
-      rec.warnings.push_back(path.string() + ": rig lidar '" + lidar.name + "' has no " + kPointCloud2Type +
-                             " topic (give it a `topic:` in rig.yaml); reading " + std::to_string(chosen.size()) +
+      rec.warnings.push_back(path.string() + ": rig lidar '" + lidar.name + "' has no lidar topic (give it a `topic:` in rig.yaml); reading " + std::to_string(chosen.size()) +
                              " lidar topic(s): " + chosen[0] + (chosen.size() > 1 ? ", ..." : ""));
       continue;
     }
     chosen.push_back(topic);
     lidar.topic = topic;
     const BagTopic& t = *find_topic(topics, topic);
-    BagSweepOptions o;
-    o.report_warnings = true;
-    o.slices = topic_hz(t) > kSliceTopicHz;
-    o.split_azimuth_deg = options.split_azimuth_deg;
-    const double rate = o.slices ? peek_rotation_hz(path, topic, o.split_azimuth_deg) : topic_hz(t);
-    if (o.slices && rate > 0) o.sweeps_hint = static_cast<size_t>(std::floor((t.end - t.begin) * rate));
+    // Packets and slices: the rate of the rotations they make up; whole sweeps: the message rate.
+    const bool joined = t.type == kVelodyneScanType || topic_hz(t) > kSliceTopicHz;
+    const double rate = joined ? peek_rotation_hz(*lidar_stream(open_bag(path), path, t, options, false, 0)) : topic_hz(t);
+    const size_t hint = joined && rate > 0 ? static_cast<size_t>(std::floor((t.end - t.begin) * rate)) : 0;
     if (!options.rig_path && rate > 0) {
       lidar.rate_hz = std::round(10.0 * rate) / 10.0;
     } else if (rate > 0 && std::abs(rate - lidar.rate_hz) > 0.2 * lidar.rate_hz) {
@@ -119,7 +132,7 @@ Recording open_bag_recording(const std::filesystem::path& path, const RecordingO
     }
     // Each lidar on a Bag of its own: a Bag caches one decompressed chunk, which two topics read
     // in turn would take from each other.
-    rec.lidars.push_back(open_bag_sweeps(i == 0 ? bag : open_bag(path), path, topic, o));
+    rec.lidars.push_back(lidar_stream(i == 0 ? bag : open_bag(path), path, t, options, true, hint));
     kept.push_back(lidar);
   }
   rec.rig.lidars = kept;
@@ -161,10 +174,11 @@ void describe_bag(const std::filesystem::path& path, std::ostream& out) {
       out << " over " << fixed(span, 3) << " s";
       if (span > 0) out << " (" << fixed((t.messages - 1) / span, 2) << " Hz)";
       if (t.type == kPointCloud2Type && topic_hz(t) > kSliceTopicHz) out << ", slices of rotations (joined into sweeps)";
+      if (t.type == kVelodyneScanType) out << ", raw packets (decoded as VLP-16)";
     }
     out << "\n";
   }
-  for (const auto* type : {kPointCloud2Type, kImuType}) {
+  for (const auto* type : {kLidarTypes, kImuType}) {
     try {
       const std::string picked = pick_topic(path, topics, "", type, true);
       out << "  " << (type == kImuType ? "imu:   " : "lidar: ") << "     " << (picked.empty() ? "(none)" : picked) << "\n";

@@ -56,7 +56,7 @@ bool BadBags::ok_ = false;
 TEST_F(BadBags, TwoPointCloud2TopicsAreAmbiguousUntilOneIsChosen) {
   const std::string e = error_of([] { (void)open_recording(bag("two.bag")); });
   EXPECT_NE(e.find(bag("two.bag").string()), std::string::npos) << e;
-  EXPECT_NE(e.find("several sensor_msgs/PointCloud2 topics"), std::string::npos) << e;
+  EXPECT_NE(e.find("several lidar topics, choose one with --lidar-topic"), std::string::npos) << e;
   EXPECT_NE(e.find("/velodyne_points [sensor_msgs/PointCloud2]"), std::string::npos) << e;
   EXPECT_NE(e.find("/os_cloud [sensor_msgs/PointCloud2]"), std::string::npos) << e;
   RecordingOptions o;
