@@ -17,8 +17,11 @@ double wrap_deg(double d) {  // into (-180, 180]
 bool slice_azimuth_deg(const PointCloud& slice, double& deg) {
   double sx = 0.0, sy = 0.0;
   size_t n = 0;
-  for (const auto& p : slice.xyz) {
-    const double r = std::hypot(p.x(), p.y());
+  // At most ~64 of the points: the direction needs no more (a slice holds a few hundred).
+  const size_t step = std::max<size_t>(1, slice.size() / 64);
+  for (size_t i = 0; i < slice.size(); i += step) {
+    const Eigen::Vector3d& p = slice.xyz[i];
+    const double r = std::sqrt(p.x() * p.x() + p.y() * p.y());
     if (!(r > 0.0)) continue;
     sx += p.x() / r, sy += p.y() / r, ++n;
   }
@@ -46,6 +49,7 @@ bool SliceAssembler::add(PointCloud&& slice, double t0, const std::string& sourc
         out.cloud = std::move(pending_);
         out.source = pending_source_;
         slices_in_sweeps_ += pending_slices_;
+        last_size_ = out.cloud.size();
         closed = true;
       }
       started_ = true;
@@ -62,8 +66,12 @@ bool SliceAssembler::add(PointCloud&& slice, double t0, const std::string& sourc
   const double shift = t0 - base_t_;
   if (shift != 0.0)
     for (double& t : slice.time) t += shift;
-  if (pending_.empty()) pending_ = std::move(slice);
-  else pending_.append(slice);
+  if (pending_.empty()) {
+    pending_ = std::move(slice);
+    pending_.reserve(last_size_ + last_size_ / 8);  // about the previous sweep's points, in one allocation
+  } else {
+    pending_.append(slice);
+  }
   ++pending_slices_;
   return closed;
 }

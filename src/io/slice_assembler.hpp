@@ -31,7 +31,7 @@ class SliceAssembler {
   double covered_deg_ = 360.0;  // since the last crossing (none yet: the first counts)
   PointCloud pending_;
   double base_t_ = 0.0;  // pending_.time is from base_t_
-  size_t pending_slices_ = 0, sweeps_ = 0, slices_in_sweeps_ = 0;
+  size_t pending_slices_ = 0, sweeps_ = 0, slices_in_sweeps_ = 0, last_size_ = 0;
   std::string pending_source_;
 };
 

@@ -64,7 +64,9 @@ TEST(SliceAssembler, JoinsSlicesIntoWholeTurnsBeginningAtTheSplitAzimuth) {
           EXPECT_NEAR(s.cloud.time.back(), 0.1, 1e-3);
           const double first_slice_deg = 360.0 / kPerTurn;
           EXPECT_LT(std::abs(std::remainder(azimuth_deg(s.cloud.xyz.front()) - split, 360.0)), first_slice_deg + 1e-9);
-          if (n > 0) EXPECT_NEAR(s.t - sweeps[n - 1].t, 0.1, 1e-9);
+          if (n > 0) {
+            EXPECT_NEAR(s.t - sweeps[n - 1].t, 0.1, 1e-9);
+          }
           for (size_t i = 1; i < s.cloud.size(); ++i) ASSERT_GT(s.cloud.time[i], s.cloud.time[i - 1]);
         }
         EXPECT_EQ(a.slices_in_sweeps(), sweeps.size() * kPerTurn);
