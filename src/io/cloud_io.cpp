@@ -64,6 +64,11 @@ PointCloud assemble_cloud(const std::vector<SourceColumn>& columns, size_t n, co
   cloud.xyz.resize(n);
   std::vector<double> tmp;  // only for the integer attributes
   bool have[3] = {false, false, false};
+  // A per-point "timestamp" (some drivers: absolute seconds, double) is the time when no "time" / "t" is.
+  const bool timestamp_is_time = std::none_of(columns.begin(), columns.end(), [](const SourceColumn& c) {
+    const std::string k = lower(c.name);
+    return c.count == 1 && (k == "time" || k == "t");
+  });
   for (const SourceColumn& c0 : columns) {
     if (c0.count != 1 || c0.name == "_" || c0.name.empty()) continue;
     SourceColumn c = c0;
@@ -80,7 +85,7 @@ PointCloud assemble_cloud(const std::vector<SourceColumn>& columns, size_t n, co
       decode_column<double>(c, n, tmp.data());
       cloud.ring.resize(n);
       for (size_t i = 0; i < n; ++i) cloud.ring[i] = clamp_round<uint16_t>(tmp[i]);
-    } else if ((key == "time" || key == "t") && cloud.time.empty()) {
+    } else if ((key == "time" || key == "t" || (key == "timestamp" && timestamp_is_time)) && cloud.time.empty()) {
       if (key == "t" && !is_float(c.type)) c.scale *= 1e-9;  // Ouster: uint32 nanoseconds
       cloud.time.resize(n);
       decode_column<double>(c, n, cloud.time.data());

@@ -3,8 +3,11 @@
 #include "wearmap/io/recording.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <future>
+#include <optional>
 
 #include "recording_internal.hpp"
 #include "wearmap/core/error.hpp"
@@ -22,7 +25,37 @@ std::string lower_ext(const fs::path& p) {
   return e;
 }
 
-// Streams the sweep files of one lidar folder; times from times.txt, else index / rate.
+// Seconds since 1970 in a sweep file's name, from its last number: "1415069209.602495000.pcd"
+// (pcl_ros's bag_to_pcd), "cloud_1589385433123456789.pcd" (nanoseconds: 16-19 digits),
+// "1589385433123.pcd" (milliseconds: 13). None when the name has no number or it is before 1973
+// (an index such as 000042, not a time).
+std::optional<double> name_time_s(const fs::path& file) {
+  const std::string stem = file.stem().string();
+  size_t end = stem.size();
+  while (end > 0 && !std::isdigit(static_cast<unsigned char>(stem[end - 1]))) --end;
+  size_t begin = end;
+  bool dot = false;
+  while (begin > 0 && (std::isdigit(static_cast<unsigned char>(stem[begin - 1])) || (stem[begin - 1] == '.' && !dot))) {
+    if (stem[begin - 1] == '.') dot = true;
+    --begin;
+  }
+  if (begin < end && stem[begin] == '.') ++begin;
+  if (begin >= end) return std::nullopt;
+  const std::string num = stem.substr(begin, end - begin);
+  double t = std::strtod(num.c_str(), nullptr);
+  if (num.find('.') == std::string::npos) {
+    if (num.size() >= 16 && num.size() <= 19) t = static_cast<double>(std::stoll(num.substr(0, num.size() - 9))) +
+                                                 std::stod("0." + num.substr(num.size() - 9));
+    else if (num.size() == 13) t *= 1e-3;
+  }
+  if (!(t >= 1e8 && t < 1e10)) return std::nullopt;
+  return t;
+}
+
+// Streams the sweep files of one lidar folder; times from times.txt, else from the file names
+// when each holds a time (the files then in time order), else index / rate. A sweep whose points
+// carry times not starting at 0 is moved to its first point's time, as a bag's: relative times
+// (e.g. negative, from the sweep's end) are shifted, absolute ones (since 1970) give the time.
 class FolderSweepStream : public SweepStream {
  public:
   FolderSweepStream(const fs::path& dir, double rate_hz) : files_(list_sweep_files(dir)) {
@@ -32,7 +65,7 @@ class FolderSweepStream : public SweepStream {
       if (times_.size() != files_.size())
         throw Error(times.string(), "has " + std::to_string(times_.size()) + " timestamps for " +
                                         std::to_string(files_.size()) + " sweep files");
-    } else {
+    } else if (!times_from_names()) {
       for (size_t k = 0; k < files_.size(); ++k) times_.push_back(static_cast<double>(k) / rate_hz);
     }
   }
@@ -42,12 +75,34 @@ class FolderSweepStream : public SweepStream {
     out.t = times_[next_];
     out.source = files_[next_].string();
     out.cloud = read_cloud(files_[next_]);
+    if (out.cloud.has_time()) {
+      const double tmin = *std::min_element(out.cloud.time.begin(), out.cloud.time.end());
+      if (std::isfinite(tmin) && tmin != 0.0) {
+        out.t = tmin >= 1e8 ? tmin : out.t + tmin;
+        for (double& t : out.cloud.time) t -= tmin;
+      }
+    }
     ++next_;
     return true;
   }
   size_t size_hint() const override { return files_.size(); }
 
  private:
+  bool times_from_names() {
+    std::vector<std::pair<double, fs::path>> named;
+    for (const auto& f : files_) {
+      const auto t = name_time_s(f);
+      if (!t) return false;
+      named.emplace_back(*t, f);
+    }
+    std::stable_sort(named.begin(), named.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (size_t k = 1; k < named.size(); ++k)
+      if (!(named[k].first > named[k - 1].first)) return false;  // two files of one time: not times
+    files_.clear();
+    for (auto& [t, f] : named) times_.push_back(t), files_.push_back(std::move(f));
+    return !named.empty();
+  }
+
   std::vector<fs::path> files_;
   std::vector<double> times_;
   size_t next_ = 0;
