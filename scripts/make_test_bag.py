@@ -6,7 +6,8 @@ Usage (run with /usr/bin/python3, which sees Debian's ROS modules):
   make_test_bag.py SRC OUT.bag [--layout velodyne|ouster|float64|noxyz] [--bigendian]
                    [--rows N] [--compression none|lz4|bz2] [--lidar-topic T] [--imu-topic T]
                    [--extra-cloud-topic T] [--imu-as-string] [--slices N]
-                   [--src2 DIR --lidar2-topic T]
+                   [--src2 DIR --lidar2-topic T] [--frame F] [--frame2 F] [--imu-frame F]
+                   [--tf FILE]
 
 SRC holds
   stamps.txt     one "sec nsec" header stamp per sweep
@@ -26,6 +27,9 @@ Layouts (field offsets as the drivers write them):
   the time of its first point and its times relative to that stamp, as a driver publishing one
   PointCloud2 per packet does.
 --src2 DIR writes a second lidar's sweeps (the same files as SRC: stamps.txt, sweep_K.csv) on --lidar2-topic.
+--frame / --frame2 / --imu-frame: the header frame_id of the lidar / second lidar / IMU messages.
+--tf FILE writes /tf_static (tf2_msgs/TFMessage, one message at the first stamp) from lines
+  "parent child x y z qx qy qz qw" (T_parent_child).
 """
 import argparse
 import csv
@@ -69,7 +73,57 @@ def field_values(name, sweep):
     return np.arange(len(sweep['x'])) % 1000  # reflectivity, ambient, range: filler
 
 
-def make_cloud(sweep, stamp, layout, bigendian, rows):
+TF_TEXT = """geometry_msgs/TransformStamped[] transforms
+================================================================================
+MSG: geometry_msgs/TransformStamped
+Header header
+string child_frame_id
+Transform transform
+================================================================================
+MSG: std_msgs/Header
+uint32 seq
+time stamp
+string frame_id
+================================================================================
+MSG: geometry_msgs/Transform
+Vector3 translation
+Quaternion rotation
+================================================================================
+MSG: geometry_msgs/Vector3
+float64 x
+float64 y
+float64 z
+================================================================================
+MSG: geometry_msgs/Quaternion
+float64 x
+float64 y
+float64 z
+float64 w
+"""
+
+
+def tf_message(path, stamp):
+    import genpy.dynamic
+    from geometry_msgs.msg import TransformStamped
+    TFMessage = genpy.dynamic.generate_dynamic('tf2_msgs/TFMessage', TF_TEXT)['tf2_msgs/TFMessage']
+    msg = TFMessage()
+    with open(path) as f:
+        for line in f:
+            if not line.strip():
+                continue
+            parent, child, *v = line.split()
+            t = TransformStamped()
+            t.header.stamp = stamp
+            t.header.frame_id = parent
+            t.child_frame_id = child
+            t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = map(float, v[:3])
+            r = t.transform.rotation
+            r.x, r.y, r.z, r.w = map(float, v[3:7])
+            msg.transforms.append(t)
+    return msg
+
+
+def make_cloud(sweep, stamp, layout, bigendian, rows, frame='velodyne'):
     step, fields = LAYOUTS[layout]
     n = len(sweep['x'])
     height = rows if rows else 1
@@ -89,7 +143,7 @@ def make_cloud(sweep, stamp, layout, bigendian, rows):
         data += points[r * width:(r + 1) * width].tobytes() + b'\xab' * pad
     msg = PointCloud2()
     msg.header.stamp = stamp
-    msg.header.frame_id = 'velodyne'
+    msg.header.frame_id = frame
     msg.height, msg.width = height, width
     msg.fields = [PointField(name=f[0], offset=f[1], datatype=f[2], count=1) for f in fields]
     msg.is_bigendian = bigendian
@@ -130,20 +184,27 @@ def main():
     ap.add_argument('--slices', type=int, default=0)
     ap.add_argument('--src2', default='')
     ap.add_argument('--lidar2-topic', default='/velodyne_points2')
+    ap.add_argument('--frame', default='velodyne')
+    ap.add_argument('--frame2', default='velodyne2')
+    ap.add_argument('--imu-frame', default='imu')
+    ap.add_argument('--tf', default='')
     a = ap.parse_args()
 
     messages = []  # (receive time, topic, message)
-    for src, topic in [(a.src, a.lidar_topic)] + ([(a.src2, a.lidar2_topic)] if a.src2 else []):
+    for src, topic, frame in [(a.src, a.lidar_topic, a.frame)] + ([(a.src2, a.lidar2_topic, a.frame2)] if a.src2 else []):
         with open(os.path.join(src, 'stamps.txt')) as f:
             stamps = [genpy.Time(int(s), int(ns)) for s, ns in (line.split() for line in f if line.strip())]
         for k, stamp in enumerate(stamps):
             sweep = read_sweep(os.path.join(src, 'sweep_%d.csv' % k))
             for part_stamp, part in slices(sweep, stamp, a.slices):
-                msg = make_cloud(part, part_stamp, a.layout, a.bigendian, a.rows)
+                msg = make_cloud(part, part_stamp, a.layout, a.bigendian, a.rows, frame)
                 received = part_stamp + genpy.Duration(0, 1000000)
                 messages.append((received, topic, msg))
                 if a.extra_cloud_topic:
                     messages.append((received, a.extra_cloud_topic, msg))
+    if a.tf:
+        first = min(m[0] for m in messages)
+        messages.append((first, '/tf_static', tf_message(a.tf, first)))
     messages.sort(key=lambda m: m[0])  # a recorder writes in receive order
     tmp = a.out + '.tmp'
     with rosbag.Bag(tmp, 'w', compression=a.compression, chunk_threshold=64 * 1024) as bag:
@@ -159,7 +220,7 @@ def main():
                         continue
                     m = Imu()
                     m.header.stamp = stamp
-                    m.header.frame_id = 'imu'
+                    m.header.frame_id = a.imu_frame
                     m.orientation.w, m.orientation.x = float(r['qw']), float(r['qx'])
                     m.orientation.y, m.orientation.z = float(r['qy']), float(r['qz'])
                     m.orientation_covariance[0] = float(r['cov0'])

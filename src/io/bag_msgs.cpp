@@ -115,4 +115,28 @@ void parse_velodyne_scan(const std::vector<uint8_t>& bytes, RosHeader& header, s
   r.finish("VelodyneScan");
 }
 
+void parse_tf_message(const std::vector<uint8_t>& bytes, std::vector<TfTransform>& out) {
+  Reader r(bytes);
+  const uint32_t n = r.get<uint32_t>();
+  if (n > bytes.size()) throw Error("", "TFMessage declares " + std::to_string(n) + " transforms");
+  for (uint32_t i = 0; i < n; ++i) {
+    RosHeader h;
+    r.header(h);
+    TfTransform t;
+    t.parent = h.frame_id;
+    t.child = r.string();
+    for (int k = 0; k < 3; ++k) t.translation[k] = r.get<double>();
+    for (int k = 0; k < 4; ++k) t.rotation_xyzw[k] = r.get<double>();
+    out.push_back(std::move(t));
+  }
+  r.finish("TFMessage");
+}
+
+RosHeader parse_header(const std::vector<uint8_t>& bytes) {
+  Reader r(bytes);
+  RosHeader h;
+  r.header(h);
+  return h;
+}
+
 }  // namespace wearmap::detail

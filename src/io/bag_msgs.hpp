@@ -18,6 +18,7 @@ namespace wearmap::detail {
 inline constexpr const char* kPointCloud2Md5 = "1158d486dd51d683ce2f1be655c3c181";
 inline constexpr const char* kImuMd5 = "6a62c6daae103f4ff57a132d6f95cec2";
 inline constexpr const char* kVelodyneScanMd5 = "50804fc9533a0e579e6322c04ae70566";
+inline constexpr const char* kTfMessageMd5 = "94810edda583a504dfda3829e70d7eec";
 
 struct RosHeader {
   uint32_t seq = 0, sec = 0, nsec = 0;
@@ -43,6 +44,18 @@ struct VelodynePacketRef {
   const uint8_t* data = nullptr;  // 1206 bytes, in the message buffer
 };
 inline constexpr size_t kVelodyneScanPacketBytes = 1206;
+// tf2_msgs/TFMessage: geometry_msgs/TransformStamped[] (header, child_frame_id, translation,
+// rotation x y z w): T_parent_child, parent = header.frame_id.
+struct TfTransform {
+  std::string parent, child;
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  Eigen::Vector4d rotation_xyzw = Eigen::Vector4d(0, 0, 0, 1);
+};
+void parse_tf_message(const std::vector<uint8_t>& bytes, std::vector<TfTransform>& out);
+
+// The header of any message that begins with one (all stamped messages do).
+RosHeader parse_header(const std::vector<uint8_t>& bytes);
+
 void parse_velodyne_scan(const std::vector<uint8_t>& bytes, RosHeader& header, std::vector<VelodynePacketRef>& packets);
 
 }  // namespace wearmap::detail

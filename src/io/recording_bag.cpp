@@ -11,6 +11,7 @@
 
 #include "bag_ros.hpp"
 #include "bag_scan.hpp"
+#include "bag_tf.hpp"
 #include "recording_internal.hpp"
 #include "wearmap/core/error.hpp"
 
@@ -99,11 +100,21 @@ Recording open_bag_recording(const std::filesystem::path& path, const RecordingO
   rec.source = path;
   auto bag = open_bag(path);
   const auto topics = bag_topics(*bag);
-  rec.rig = options.rig_path ? read_rig(*options.rig_path) : default_rig();
-  if (rec.rig.lidars.empty()) throw Error(options.rig_path->string(), "the rig has no lidar");
   // An imu.csv given on the command line replaces the bag's Imu topic.
   const std::string imu = options.imu_path ? "" : pick_topic(path, topics, options.imu_topic, kImuType, true);
   const std::vector<std::string> given = split_commas(options.lidar_topic);
+  if (options.rig_path) {
+    rec.rig = read_rig(*options.rig_path);
+    if (rec.rig.lidars.empty()) throw Error(options.rig_path->string(), "the rig has no lidar");
+  } else if (auto tf = rig_from_static_tf(*bag, path, topics, given, imu)) {
+    rec.rig = *tf;
+    std::string names;
+    for (const auto& l : rec.rig.lidars) names += (names.empty() ? "" : ", ") + l.name + " (" + l.topic + ")";
+    rec.warnings.push_back(path.string() + ": no --rig: the rig from the bag's /tf_static: body frame '" +
+                           rec.rig.body_frame + "', lidar(s) " + names + (rec.rig.imu ? ", imu" : ", no imu frame"));
+  } else {
+    rec.rig = default_rig();
+  }
   if (given.size() > rec.rig.lidars.size())
     throw usage_error("--lidar-topic", std::to_string(given.size()) + " topics for " +
                                            std::to_string(rec.rig.lidars.size()) + " rig lidar(s)");
@@ -185,6 +196,22 @@ void describe_bag(const std::filesystem::path& path, std::ostream& out) {
     } catch (const Error& e) {
       out << "  " << (type == kImuType ? "imu:   " : "lidar: ") << "     ambiguous: " << e.reason() << "\n";
     }
+  }
+  std::string imu;
+  try {
+    imu = pick_topic(path, topics, "", kImuType, true);
+  } catch (const Error&) {
+  }
+  if (const auto rig = rig_from_static_tf(*bag, path, topics, {}, imu)) {
+    out << "  rig (tf_static): body frame '" << rig->body_frame << "'\n";
+    for (const auto& l : rig->lidars) {
+      const Eigen::Vector3d t = l.T_body_sensor.translation();
+      out << "    lidar " << l.name << " (" << l.topic << ") at " << fixed(t.x(), 3) << " " << fixed(t.y(), 3) << " "
+          << fixed(t.z(), 3) << " m, spin axis tilted "
+          << fixed(std::acos(std::clamp(std::abs(l.T_body_sensor.linear()(2, 2)), 0.0, 1.0)) * 180.0 / M_PI, 1)
+          << " deg\n";
+    }
+    out << "    imu " << (rig->imu ? "in the tree" : "(its frame is not in the tree)") << "\n";
   }
 }
 

@@ -138,3 +138,26 @@ TEST(Cloud2Layout, RejectsFieldsOutsideThePointAndShortData) {
 }
 
 }  // namespace
+
+// A /tf_static transform with a NaN (used for the rig when no --rig is given): an error naming the
+// bag, the message and the transform.
+TEST(BadBagTf, ANonFiniteStaticTransformIsAnError) {
+  if (!python_rosbag_available()) GTEST_SKIP() << "/usr/bin/python3 cannot import rosbag (python3-rosbag missing)";
+  TempDir tmp("badtf");
+  make_source(tmp.path / "src", {});
+  {
+    std::ofstream f(tmp.path / "tf.txt");
+    f << "base_link velodyne 0 0 nan 0 0 0 1\n";
+  }
+  const fs::path bag = tmp.path / "tf.bag";
+  ASSERT_EQ(run_make_test_bag(tmp.path / "src", bag, "--tf '" + (tmp.path / "tf.txt").string() + "'"), 0);
+  const std::string e = error_of([&] { open_recording(bag); });
+  EXPECT_NE(e.find(bag.string() + " /tf_static message 0: transform base_link -> velodyne is not finite"), std::string::npos)
+      << e;
+  RecordingOptions o;  // with a rig file the transforms are not read
+  o.rig_path = tmp.path / "rig.yaml";
+  Rig rig = default_rig();
+  write_rig(*o.rig_path, rig);
+  Recording rec = open_recording(bag, o);
+  EXPECT_EQ(rec.lidars.size(), 1u);
+}

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 
 #include "bag_fixture.hpp"
 #include <nlohmann/json.hpp>
@@ -14,6 +15,7 @@
 #include "wearmap/eval/trajectory_metrics.hpp"
 #include "wearmap/io/cloud_io.hpp"
 #include "wearmap/io/dataset.hpp"
+#include "wearmap/io/recording.hpp"
 #include "wearmap/io/tum.hpp"
 
 using namespace rectest;
@@ -149,4 +151,92 @@ TEST(BagRun, TwoLidarTopicsOfPacketSlicesAreJoinedIntoSweepsAndBothMapped) {
   EXPECT_LT(a_bag.rmse_m, a_ds.rmse_m + 0.01) << "bag run ATE (m) vs the folder run's";
   std::printf("slices bag: %d sweeps, %d vertical merged; ATE %.4f m (folder run %.4f m, %d sweeps)\n", read_bag,
               merged_bag, a_bag.rmse_m, a_ds.rmse_m, read_ds);
+}
+
+namespace {
+// "parent child x y z qx qy qz qw" for make_test_bag.py --tf.
+std::string tf_line(const std::string& parent, const std::string& child, const Eigen::Isometry3d& T) {
+  const Eigen::Quaterniond q(T.linear());
+  const Eigen::Vector3d t = T.translation();
+  return parent + " " + child + " " + num(t.x()) + " " + num(t.y()) + " " + num(t.z()) + " " + num(q.x()) + " " +
+         num(q.y()) + " " + num(q.z()) + " " + num(q.w()) + "\n";
+}
+}  // namespace
+
+// A bag that carries its calibration as /tf_static instead of a rig.yaml: the simulated walk's two
+// lidars (the inclined one through an intermediate mount frame, its topic listed first) and the
+// IMU. Without --rig the rig comes from the transforms (body = the tree's root, the upright lidar
+// registering) and the walk is the one the folder run with rig.yaml less its initial_pose (which
+// transforms do not give) finds: its poses relative to the first within 1 cm / 0.1 deg, the
+// tolerance of the test above (measured: 4e-7 m, 4e-6 deg). (With the initial_pose the map frame
+// is turned 178.7 deg and NDT's voxel grid with it: 1.5 cm / 0.24 deg apart after 3 s.)
+TEST(BagRun, TheRigFromTfStaticGivesTheWalkOfTheRigFile) {
+  if (!python_rosbag_available()) GTEST_SKIP() << "/usr/bin/python3 cannot import rosbag (python3-rosbag missing)";
+  TempDir tmp("bagtf");
+  const fs::path ds = tmp.path / "sim", bag = tmp.path / "walk.bag", tf = tmp.path / "tf.txt";
+  ASSERT_EQ(run("simulate --out '" + ds.string() + "' --duration 3 --seed 5"), 0);
+  export_for_bag(ds, tmp.path / "src");
+  export_for_bag(ds, tmp.path / "src2", "lidar2", false);
+  const Rig rig = read_rig(ds / "rig.yaml");
+  ASSERT_EQ(rig.lidars.size(), 2u);
+  ASSERT_TRUE(rig.imu);
+  Eigen::Isometry3d T_body_mount = Eigen::Isometry3d::Identity();
+  T_body_mount.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1.0, 0.1).normalized()).toRotationMatrix();
+  T_body_mount.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
+  {
+    std::ofstream f(tf);
+    f << tf_line("backpack", "level_vlp16", rig.lidars[0].T_body_sensor)
+      << tf_line("backpack", "mount", T_body_mount)
+      << tf_line("mount", "inclined_vlp16", T_body_mount.inverse() * rig.lidars[1].T_body_sensor)
+      << tf_line("/backpack", "imu_link", rig.imu->T_body_sensor);
+  }
+  ASSERT_EQ(run_make_test_bag(tmp.path / "src", bag,
+                              "--layout velodyne --lidar-topic /b_level_points --frame level_vlp16 --src2 '" +
+                                  (tmp.path / "src2").string() +
+                                  "' --lidar2-topic /a_inclined_points --frame2 inclined_vlp16 --imu-frame imu_link --tf '" +
+                                  tf.string() + "'"),
+            0);
+  {
+    Recording rec = open_recording(bag);
+    EXPECT_EQ(rec.rig.body_frame, "backpack");
+    ASSERT_EQ(rec.rig.lidars.size(), 2u);
+    EXPECT_EQ(rec.rig.lidars[0].topic, "/b_level_points");
+    EXPECT_EQ(rec.rig.lidars[1].topic, "/a_inclined_points");
+    for (size_t i = 0; i < 2; ++i) {
+      EXPECT_LT(translation_error_m(rec.rig.lidars[i].T_body_sensor, rig.lidars[i].T_body_sensor), 1e-9) << i;
+      EXPECT_LT(rotation_error_deg(rec.rig.lidars[i].T_body_sensor, rig.lidars[i].T_body_sensor), 1e-7) << i;
+    }
+    ASSERT_TRUE(rec.rig.imu);
+    EXPECT_LT(translation_error_m(rec.rig.imu->T_body_sensor, rig.imu->T_body_sensor), 1e-9);
+    EXPECT_EQ(rec.lidars.size(), 2u);
+  }
+  ASSERT_EQ(std::system((std::string(WEARMAP_CLI) + " info '" + bag.string() + "' > '" + (tmp.path / "info.txt").string() +
+                         "' 2>&1").c_str()), 0);
+  std::ifstream info_file(tmp.path / "info.txt");
+  const std::string info((std::istreambuf_iterator<char>(info_file)), std::istreambuf_iterator<char>());
+  EXPECT_NE(info.find("rig (tf_static): body frame 'backpack'"), std::string::npos) << info;
+  EXPECT_NE(info.find("lidar level_vlp16 (/b_level_points)"), std::string::npos) << info;
+  EXPECT_NE(info.find("spin axis tilted 60.0 deg"), std::string::npos) << info;
+  // The folder run with the rig file less its initial_pose, which a bag's transforms do not give.
+  Rig no_initial = rig;
+  no_initial.initial_pose.reset();
+  write_rig(tmp.path / "rig_no_initial.yaml", no_initial);
+  ASSERT_EQ(run("run '" + ds.string() + "' --rig '" + (tmp.path / "rig_no_initial.yaml").string() + "' --out '" +
+                (tmp.path / "run_ds").string() + "' --evaluate false"),
+            0);
+  ASSERT_EQ(run("run '" + bag.string() + "' --out '" + (tmp.path / "run_bag").string() + "' --evaluate false"), 0);
+  const Trajectory a = read_tum(tmp.path / "run_ds" / "trajectory.tum");
+  const Trajectory b = read_tum(tmp.path / "run_bag" / "trajectory.tum");
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GE(a.size(), 25u);
+  double max_t = 0, max_r = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(b[i].t - kBagEpoch, a[i].t, 1e-6) << "pose " << i;
+    const Eigen::Isometry3d ra = a[0].T.inverse() * a[i].T, rb = b[0].T.inverse() * b[i].T;
+    max_t = std::max(max_t, translation_error_m(ra, rb));
+    max_r = std::max(max_r, rotation_error_deg(ra, rb));
+  }
+  EXPECT_LT(max_t, 1e-2) << "max difference of the poses relative to the first (m)";
+  EXPECT_LT(max_r, 0.1) << "max rotation difference (deg)";
+  std::printf("tf_static bag: %zu poses, max relative difference %.2e m / %.2e deg\n", a.size(), max_t, max_r);
 }
