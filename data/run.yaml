@@ -33,6 +33,7 @@ icp_target_radius_m: 40.0
 # Output map
 map_voxel_m: 0.02
 map_formats: las,ply
+crs: ""                   # the world frame's CRS for map.las / map.ply, e.g. EPSG:25832 ("" = a local frame)
 # Evaluation (excluded from the registration timing)
 evaluate: true
 eval_voxel_m: 0.05

@@ -5,7 +5,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev libtbb-dev libnanoflann-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
-  libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libpng-dev zlib1g-dev libdeflate-dev libpcap-dev
+  libspdlog-dev libgtest-dev libgmock-dev libbenchmark-dev libpng-dev zlib1g-dev libdeflate-dev libpcap-dev libproj-dev
   librosbag-storage-dev libsensor-msgs-dev python3-rosbag python3-sensor-msgs python3-numpy
   chromium
 )

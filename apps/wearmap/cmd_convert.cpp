@@ -2,17 +2,19 @@
 // the format of OUT's extension (atomically: an error leaves no OUT behind).
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "command.hpp"
 #include "wearmap/core/error.hpp"
 #include "wearmap/io/cloud_io.hpp"
+#include "wearmap/io/crs.hpp"
 #include "wearmap/preprocess/filters.hpp"
 
 namespace {
 
 struct ConvertOptions {
-  std::string input, output, encoding;
+  std::string input, output, encoding, crs;
   double voxel_m = 0.0;
   int las_format = 6;
   double las_scale_m = 0.001;
@@ -29,10 +31,13 @@ wearmap::cli::Runner setup(CLI::App& sub) {
   sub.add_option("--las-format", opt->las_format, "LAS point data format: 6 or 7 (LAS 1.4), 1 or 3 (LAS 1.2)");
   sub.add_option("--las-scale", opt->las_scale_m, "LAS coordinate resolution, metres");
   sub.add_option("--threads", opt->num_threads, "threads for the voxel grid");
+  sub.add_option("--crs", opt->crs, "the cloud's CRS for LAS / PLY (e.g. EPSG:25832; default: the input's, if any)");
   return [opt] {
     if (opt->voxel_m < 0) throw wearmap::usage_error("--voxel", "must be >= 0 m");
     if (opt->num_threads < 1) throw wearmap::usage_error("--threads", "must be >= 1");
     wearmap::format_from_extension(opt->output);  // reject an unknown output type before reading
+    std::optional<wearmap::Crs> crs;
+    if (!opt->crs.empty()) crs = wearmap::resolve_crs(opt->crs, "--crs");
     wearmap::ReadStats st;
     wearmap::PointCloud cloud = wearmap::read_cloud(opt->input, &st);
     const size_t read = cloud.size();
@@ -41,6 +46,21 @@ wearmap::cli::Runner setup(CLI::App& sub) {
     wo.encoding = opt->encoding;
     wo.las_point_format = opt->las_format;
     wo.las_scale_m = opt->las_scale_m;
+    // The input's CRS goes along: a LAS WKT as it is, a PLY "comment crs ID (name)" through PROJ;
+    // one PROJ cannot read is left out with a warning (the points do not depend on it).
+    if (!crs && !st.crs_wkt.empty()) {
+      const std::string text = st.format == "las" ? st.crs_wkt : st.crs_wkt.substr(0, st.crs_wkt.find(' '));
+      try {
+        crs = wearmap::resolve_crs(text, opt->input);
+        if (st.format == "las") crs->wkt = st.crs_wkt;
+      } catch (const wearmap::Error& e) {
+        std::cerr << "wearmap: warning: " << opt->input << ": its CRS is not carried over: " << e.reason() << "\n";
+      }
+    }
+    if (crs) {
+      wo.crs_wkt = crs->wkt;
+      wo.crs_label = crs->id.empty() ? crs->name : crs->id + " (" + crs->name + ")";
+    }
     wearmap::write_cloud(opt->output, cloud, wo);
     std::cout << opt->input << ": " << read << " points (" << st.dropped_nonfinite << " non-finite dropped)";
     if (opt->voxel_m > 0) std::cout << ", voxel " << opt->voxel_m << " m -> " << cloud.size() << " points";

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "wearmap/io/crs.hpp"
 #include "wearmap/core/error.hpp"
 #include "wearmap/io/cloud_io.hpp"
 #include "wearmap/io/recording.hpp"
@@ -38,6 +39,10 @@ void describe_cloud(const std::filesystem::path& path) {
   std::cout << "  points: " << cloud.size() << " read, " << st.points_in_file << " in file, " << st.dropped_nonfinite
             << " dropped as non-finite\n";
   if (st.format == "pcd") std::cout << "  organization: width " << st.width << " x height " << st.height << "\n";
+  if (!st.crs_wkt.empty()) {
+    const std::string d = st.format == "las" ? wearmap::describe_crs_wkt(st.crs_wkt) : st.crs_wkt;
+    std::cout << "  crs: " << (d.empty() ? "(a WKT PROJ cannot read)" : d) << "\n";
+  }
   std::cout << "  fields:";
   for (const auto& f : st.fields) {
     std::cout << " " << f.name << ":" << f.type;

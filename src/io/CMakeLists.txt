@@ -1,4 +1,4 @@
-wearmap_part(io PUBLIC wearmap_core PRIVATE yaml-cpp TBB::tbb)
+wearmap_part(io PUBLIC wearmap_core PRIVATE yaml-cpp TBB::tbb PROJ::proj)
 if(WEARMAP_WITH_ROS)
   # rosbag_storage's CMake config runs Python through pluginlib: pass -DPython3_EXECUTABLE=/usr/bin/python3.
   find_package(rosbag_storage REQUIRED)

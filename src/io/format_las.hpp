@@ -35,5 +35,8 @@ inline Layout layout(int format) {
 constexpr size_t kVersionMajor = 24, kVersionMinor = 25, kHeaderSize = 94, kOffsetToPoints = 96,
                  kNumVlrs = 100, kFormat = 104, kRecordLen = 105, kLegacyCount = 107, kLegacyByReturn = 111,
                  kScale = 131, kOffset = 155, kBounds = 179, kCount14 = 247, kByReturn14 = 255;
+// Variable length records: a 54-byte header (user id "LASF_Projection", record id 2112: OGC WKT).
+constexpr size_t kVlrHeader = 54;
+constexpr uint16_t kWktRecordId = 2112;
 
 }  // namespace wearmap::io::las

@@ -45,6 +45,19 @@ PointCloud read_las(const std::string& path, std::string_view bytes, ReadStats& 
                 "point data is truncated: " + std::to_string(n) + " records of " + std::to_string(rec) + " bytes declared from byte " +
                     std::to_string(data_at) + ", the file has " + std::to_string(bytes.size()));
 
+  // The OGC WKT VLR, if any, among the VLRs between the header and the points (a damaged VLR list
+  // only loses the CRS: the points do not depend on it).
+  const uint32_t vlrs = get<uint32_t>(bytes, las::kNumVlrs);
+  for (size_t at = header_size, k = 0; k < vlrs && at + las::kVlrHeader <= data_at; ++k) {
+    const size_t len = get<uint16_t>(bytes, at + 20);
+    if (at + las::kVlrHeader + len > data_at) break;
+    if (bytes.compare(at + 2, 16, std::string("LASF_Projection\0", 16)) == 0 && get<uint16_t>(bytes, at + 18) == las::kWktRecordId) {
+      std::string wkt(bytes.substr(at + las::kVlrHeader, len));
+      while (!wkt.empty() && wkt.back() == '\0') wkt.pop_back();
+      stats.crs_wkt = wkt;
+    }
+    at += las::kVlrHeader + len;
+  }
   stats.encoding = "LAS " + std::to_string(major) + "." + std::to_string(minor) + " point format " + std::to_string(format);
   stats.points_in_file = n;
   stats.width = n;

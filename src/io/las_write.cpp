@@ -46,7 +46,13 @@ void write_las(const std::string& path, const PointCloud& cloud, const WriteOpti
   const double scale = options.las_scale_m;
   if (!(scale > 0) || !std::isfinite(scale)) throw usage_error("las_scale_m", "LAS scale must be > 0");
   const bool v14 = format >= 6;
-  const size_t header = v14 ? las::kHeader14 : las::kHeader12;
+  const size_t header_only = v14 ? las::kHeader14 : las::kHeader12;
+  // The CRS: one OGC WKT VLR after the header (null-terminated text). LAS 1.4 flags it in the
+  // global encoding; 1.2 defines GeoTIFF keys instead, but readers (PDAL, LAStools) take the WKT.
+  const std::string wkt = options.crs_wkt.empty() ? "" : options.crs_wkt + '\0';
+  if (wkt.size() > 65535) throw Error(path, "the CRS WKT is longer than a LAS VLR holds (65535 bytes)");
+  const size_t vlr = wkt.empty() ? 0 : las::kVlrHeader + wkt.size();
+  const size_t header = header_only + vlr;
   const size_t rec = las::kRecordLength[format];
   const size_t n = cloud.size();
   if (!v14 && n > std::numeric_limits<uint32_t>::max())
@@ -112,9 +118,17 @@ void write_las(const std::string& path, const PointCloud& cloud, const WriteOpti
   gmtime_r(&now, &utc);
   put<uint16_t>(out, 90, static_cast<uint16_t>(utc.tm_yday + 1));
   put<uint16_t>(out, 92, static_cast<uint16_t>(utc.tm_year + 1900));
-  put<uint16_t>(out, las::kHeaderSize, static_cast<uint16_t>(header));
+  put<uint16_t>(out, las::kHeaderSize, static_cast<uint16_t>(header_only));
   put<uint32_t>(out, las::kOffsetToPoints, static_cast<uint32_t>(header));
-  put<uint32_t>(out, las::kNumVlrs, 0);
+  put<uint32_t>(out, las::kNumVlrs, vlr ? 1 : 0);
+  if (vlr) {
+    const size_t at = header_only;  // reserved (2), user id (16), record id (2), length (2), description (32)
+    std::memcpy(out.data() + at + 2, "LASF_Projection", 15);
+    put<uint16_t>(out, at + 18, las::kWktRecordId);
+    put<uint16_t>(out, at + 20, static_cast<uint16_t>(wkt.size()));
+    std::memcpy(out.data() + at + 22, "OGC WKT", 7);
+    std::memcpy(out.data() + at + las::kVlrHeader, wkt.data(), wkt.size());
+  }
   put<uint8_t>(out, las::kFormat, static_cast<uint8_t>(format));
   put<uint16_t>(out, las::kRecordLen, static_cast<uint16_t>(rec));
   // LAS 1.4: the legacy counts must be 0 for formats 6-10 (readers use the 64-bit counts).

@@ -89,6 +89,13 @@ PointCloud read_ply(const std::string& path, std::string_view bytes, ReadStats& 
     ++line_no;
     const std::string where = path + ":" + std::to_string(line_no);
     split_ws(line, tok);
+    if (tok.size() >= 3 && tok[0] == "comment" && tok[1] == "crs") {  // as wearmap writes it
+      std::string_view rest = line.substr(line.find("crs") + 3);
+      while (!rest.empty() && (rest.front() == ' ' || rest.front() == '\t')) rest.remove_prefix(1);
+      while (!rest.empty() && (rest.back() == '\r' || rest.back() == ' ')) rest.remove_suffix(1);
+      stats.crs_wkt = std::string(rest);
+      continue;
+    }
     if (tok.empty() || tok[0] == "ply" || tok[0] == "comment" || tok[0] == "obj_info") continue;
     if (tok[0] == "end_header") { body = pos; break; }
     if (tok[0] == "format") {

@@ -48,7 +48,9 @@ void write_ply(const std::string& path, const PointCloud& cloud, const WriteOpti
   for (auto& c : cols)
     if (c.packed_bits) c.type = NumType::u32;  // PLY has no packed-float convention: plain uint
   const size_t n = cloud.size();
-  std::string out = "ply\nformat " + enc + " 1.0\ncomment written by wearmap\nelement vertex " + std::to_string(n) + "\n";
+  std::string out = "ply\nformat " + enc + " 1.0\ncomment written by wearmap\n";
+  if (!options.crs_label.empty()) out += "comment crs " + options.crs_label + "\n";
+  out += "element vertex " + std::to_string(n) + "\n";
   size_t rec = 0;
   std::vector<size_t> offsets;
   for (const auto& c : cols) {

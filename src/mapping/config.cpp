@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "wearmap/core/error.hpp"
+#include "wearmap/io/crs.hpp"
 
 namespace wearmap {
 namespace {
@@ -43,6 +44,7 @@ void visit_fields(Config& c, Visitor&& v) {
   v("icp_target_radius_m", c.icp_target_radius_m);
   v("map_voxel_m", c.map_voxel_m);
   v("map_formats", c.map_formats);
+  v("crs", c.crs);
   v("evaluate", c.evaluate);
   v("eval_voxel_m", c.eval_voxel_m);
   v("eval_radius_m", c.eval_radius_m);
@@ -175,6 +177,7 @@ void validate(const RunConfig& c) {
   std::string f;
   while (std::getline(ss, f, ','))
     if (f != "las" && f != "ply" && f != "pcd") throw usage_error("map_formats", "'" + f + "' is not las, ply or pcd");
+  if (!c.crs.empty()) resolve_crs(c.crs, "crs");  // throws for a CRS PROJ does not know
 }
 
 std::string to_yaml(const RunConfig& config) {

@@ -15,6 +15,7 @@
 #include "wearmap/core/atomic_file.hpp"
 #include "wearmap/core/error.hpp"
 #include "wearmap/io/cloud_io.hpp"
+#include "wearmap/io/crs.hpp"
 #include "wearmap/io/tum.hpp"
 
 namespace fs = std::filesystem;
@@ -40,10 +41,10 @@ bool prepare_output_dir(const fs::path& out, bool force) {
   return !existed;
 }
 
-void write_cloud_atomic(const fs::path& path, const PointCloud& cloud) {
+void write_cloud_atomic(const fs::path& path, const PointCloud& cloud, const WriteOptions& options) {
   const fs::path tmp = path.parent_path() / (".tmp-" + path.stem().string() + path.extension().string());
   try {
-    write_cloud(tmp, cloud);
+    write_cloud(tmp, cloud, options);
   } catch (...) {
     std::error_code ec;
     fs::remove(tmp, ec);
@@ -179,9 +180,15 @@ void write_outputs(const RunResult& r, const fs::path& out, const std::function<
   std::vector<std::function<void()>> maps;
   std::stringstream ss(r.config.map_formats);
   std::string fmt;
+  WriteOptions wo;
+  if (!r.config.crs.empty()) {
+    const Crs crs = resolve_crs(r.config.crs);
+    wo.crs_wkt = crs.wkt;
+    wo.crs_label = crs.id.empty() ? crs.name : crs.id + " (" + crs.name + ")";
+  }
   while (std::getline(ss, fmt, ','))
-    maps.push_back([&r, path = out / ("map." + fmt)] {
-      write_cloud_atomic(path, r.map);
+    maps.push_back([&r, wo, path = out / ("map." + fmt)] {
+      write_cloud_atomic(path, r.map, wo);
     });
   std::vector<std::function<void()>> tasks = run_report_view_tasks(r, out);
   if (evaluate) tasks.push_back(evaluate);

@@ -86,5 +86,31 @@ TEST(CliIo, BadInputsExitOneWithOneLineAndNoOutputFile) {
   EXPECT_EQ(test::run(kCli + " convert " + kHdl + " " + (dir / "x.pcd").string() + " --encoding zip", dir.path()).exit_code, 2);
 }
 
+// --crs puts the CRS into LAS (WKT) and PLY (comment); a conversion carries the input's along
+// (LAS -> PLY -> LAS); `info` names it; a geographic CRS is a usage error (exit 2), also for `run`.
+TEST(CliIo, ConvertCarriesTheCrsAndInfoNamesIt) {
+  TempDir dir;
+  auto r = test::run(kCli + " convert " + kHdl + " " + (dir / "a.las").string() + " --crs EPSG:25832", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::run(kCli + " convert " + (dir / "a.las").string() + " " + (dir / "b.ply").string(), dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::run(kCli + " convert " + (dir / "b.ply").string() + " " + (dir / "c.las").string(), dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::run(kCli + " info " + (dir / "a.las").string() + " " + (dir / "b.ply").string() + " " +
+                    (dir / "c.las").string(), dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  size_t n = 0;
+  for (size_t at = 0; (at = r.out.find("ETRS89 / UTM zone 32N", at)) != std::string::npos; ++at) ++n;
+  EXPECT_EQ(n, 3u) << r.out;
+  EXPECT_NE(r.out.find("crs: EPSG:25832 (ETRS89 / UTM zone 32N)"), std::string::npos) << r.out;
+  r = test::run(kCli + " convert " + kHdl + " " + (dir / "d.las").string() + " --crs EPSG:4326", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--crs: 'EPSG:4326' (WGS 84) is not projected"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "d.las"));
+  r = test::run(kCli + " run " + kHdl + " --out " + (dir / "run").string() + " --set crs=EPSG:4326", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("crs: 'EPSG:4326'"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace wearmap

@@ -5,10 +5,13 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 
 #include "io_test_util.hpp"
 #include "wearmap/core/error.hpp"
 #include "wearmap/io/cloud_io.hpp"
+#include "wearmap/io/crs.hpp"
 
 namespace wearmap {
 namespace {
@@ -141,6 +144,54 @@ TEST(Las, LoadersGlReadsOurFormat6And3WithinOneMillimetre) {
     EXPECT_NEAR(j["first"][1].get<double>(), 5400000.456, 0.001);
     EXPECT_EQ(j["last_intensity"].get<double>(), c.intensity.back());
   }
+}
+
+// A CRS (EPSG:25832 through PROJ) goes into one OGC WKT VLR after the header: LAS 1.4 flags it
+// (global encoding bit 4), the points still start where the header says (loaders.gl reads them),
+// and the WKT read back is the same CRS to PROJ. Formats 6 and 3 (LAS 1.2 has no WKT flag).
+TEST(Las, CrsIsAWktVlrThatProjReadsBack) {
+  TempDir dir;
+  const PointCloud c = utm_cloud();
+  const Crs crs = resolve_crs("EPSG:25832");
+  EXPECT_EQ(crs.id, "EPSG:25832");
+  EXPECT_NE(crs.name.find("UTM zone 32N"), std::string::npos) << crs.name;
+  for (int format : {6, 3}) {
+    SCOPED_TRACE("format " + std::to_string(format));
+    WriteOptions o;
+    o.las_point_format = format;
+    o.crs_wkt = crs.wkt;
+    write_cloud(dir / "crs.las", c, o);
+    std::ifstream f(dir / "crs.las", std::ios::binary);
+    const std::string b((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const size_t header = format == 6 ? 375 : 227;
+    uint16_t header_size, record_id, length, encoding;
+    uint32_t offset, vlrs;
+    std::memcpy(&encoding, b.data() + 6, 2);
+    std::memcpy(&header_size, b.data() + 94, 2);
+    std::memcpy(&offset, b.data() + 96, 4);
+    std::memcpy(&vlrs, b.data() + 100, 4);
+    std::memcpy(&record_id, b.data() + header + 18, 2);
+    std::memcpy(&length, b.data() + header + 20, 2);
+    EXPECT_EQ(header_size, header);
+    EXPECT_EQ(vlrs, 1u);
+    EXPECT_EQ(b.substr(header + 2, 16), std::string("LASF_Projection\0", 16));
+    EXPECT_EQ(record_id, 2112);
+    EXPECT_EQ(length, crs.wkt.size() + 1);
+    EXPECT_EQ(offset, header + 54 + length);
+    EXPECT_EQ(b.substr(header + 54, crs.wkt.size()), crs.wkt);
+    EXPECT_EQ((encoding >> 4) & 1, format == 6 ? 1 : 0);
+    ReadStats st;
+    const PointCloud r = read_cloud(dir / "crs.las", &st);
+    ASSERT_EQ(r.size(), c.size());
+    EXPECT_EQ(resolve_crs(st.crs_wkt).id, "EPSG:25832");
+    const std::string why = test::node_missing();
+    if (!why.empty()) continue;
+    const nlohmann::json j = node_read(dir / "crs.las", "rs", dir);
+    ASSERT_EQ(j["count"].get<size_t>(), c.size());
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(j["last"][k].get<double>(), c.xyz.back()[k], 0.001);
+  }
+  EXPECT_THROW(resolve_crs("EPSG:4326"), Error);  // geographic: degrees, not the map's metres
+  EXPECT_THROW(resolve_crs("EPSG:99999"), Error);
 }
 
 }  // namespace

@@ -33,6 +33,7 @@ struct ReadStats {
   size_t dropped_nonfinite = 0;  // NaN/Inf points dropped on read
   size_t width = 0, height = 1;  // PCD organization
   std::vector<FieldInfo> fields; // fields as the file declares them
+  std::string crs_wkt;           // LAS: the OGC WKT VLR's text; PLY: a "comment crs" line's text
 };
 
 struct WriteOptions {
@@ -44,6 +45,9 @@ struct WriteOptions {
   int las_point_format = 6;  // 6 or 7 (LAS 1.4; 7 adds RGB), or 1 / 3 (LAS 1.2 for older readers)
   // PCD / PLY: x y z are float unless a |coordinate| > 1e5 m; true forces double (exact round trip).
   bool xyz_double = false;
+  // The cloud's CRS (resolve_crs): LAS gets crs_wkt as an OGC WKT VLR ("LASF_Projection" 2112),
+  // PLY a header line "comment crs <crs_label>". PCD has no place for it.
+  std::string crs_wkt, crs_label;
 };
 
 PointCloud read_cloud(const std::filesystem::path& path, ReadStats* stats = nullptr);

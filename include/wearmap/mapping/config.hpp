@@ -55,6 +55,9 @@ struct RunConfig {
   // Output map.
   double map_voxel_m = 0.02;
   std::string map_formats = "las,ply"; // comma list of las, ply, pcd
+  // The CRS of the world frame (initial_pose in, e.g., UTM): "EPSG:25832", a PROJ string or WKT.
+  // map.las then carries it (OGC WKT VLR), map.ply names it. "" = none (a local frame).
+  std::string crs;
   // Evaluation (the paper's Table 4 measures; excluded from the registration timing).
   bool evaluate = true;
   double eval_voxel_m = 0.05;          // voxel map of raw registered points used as the fixed cloud

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "wearmap/io/cloud_io.hpp"
 #include "wearmap/mapping/pipeline.hpp"
 
 namespace wearmap {
@@ -46,6 +47,6 @@ void write_run_report_html(const RunResult& result, const std::filesystem::path&
 void evaluate_run_threads(RunResult& result, const Recording& recording, int threads);
 
 // Atomic write of a point cloud: written beside the target under a temporary name, then renamed.
-void write_cloud_atomic(const std::filesystem::path& path, const PointCloud& cloud);
+void write_cloud_atomic(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options = {});
 
 }  // namespace wearmap
