@@ -51,10 +51,14 @@ TfTree read_static_tf(const rosbag::Bag& bag, const std::filesystem::path& path)
   return tree;
 }
 
-// (root, T_root_frame): up the tree from frame; nullopt when the frame is not in it or the tree
-// has a cycle.
+// (root, T_root_frame): up the tree from frame (the root itself: identity); nullopt when the
+// frame is not in the tree or the tree has a cycle.
 std::optional<std::pair<std::string, Eigen::Isometry3d>> to_root(const TfTree& tree, const std::string& frame) {
-  if (!tree.count(frame)) return std::nullopt;
+  if (!tree.count(frame)) {  // the root itself (a parent, no child), or not in the tree
+    for (const auto& [child, link] : tree)
+      if (link.first == frame) return std::make_pair(frame, Eigen::Isometry3d(Eigen::Isometry3d::Identity()));
+    return std::nullopt;
+  }
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   std::string f = frame;
   for (size_t depth = 0; depth <= tree.size(); ++depth) {
@@ -134,11 +138,7 @@ std::optional<Rig> rig_from_static_tf(const rosbag::Bag& bag, const std::filesys
           imu.T_body_sensor = chain->second;
           rig.imu = imu;
         }
-    if (!rig.imu) {
-      // The IMU frame may be the body frame itself (the root of the tree, so not a child in it).
-      for (const auto& t : topics)
-        if (t.name == imu_topic && topic_frame(bag, t) == root) rig.imu = ImuConfig{};
-    }
+
   }
   return rig;
 }

@@ -55,7 +55,8 @@ std::optional<double> name_time_s(const fs::path& file) {
 // Streams the sweep files of one lidar folder; times from times.txt, else from the file names
 // when each holds a time (the files then in time order), else index / rate. A sweep whose points
 // carry times not starting at 0 is moved to its first point's time, as a bag's: relative times
-// (e.g. negative, from the sweep's end) are shifted, absolute ones (since 1970) give the time.
+// (within 1 s, e.g. negative, from the sweep's end) are shifted, absolute ones (since 1970) give
+// the time; others (e.g. GPS seconds of the week) are left as they are.
 class FolderSweepStream : public SweepStream {
  public:
   FolderSweepStream(const fs::path& dir, double rate_hz) : files_(list_sweep_files(dir)) {
@@ -77,8 +78,11 @@ class FolderSweepStream : public SweepStream {
     out.cloud = read_cloud(files_[next_]);
     if (out.cloud.has_time()) {
       const double tmin = *std::min_element(out.cloud.time.begin(), out.cloud.time.end());
-      if (std::isfinite(tmin) && tmin != 0.0) {
-        out.t = tmin >= 1e8 ? tmin : out.t + tmin;
+      // Relative: within a second of the sweep's time (a sweep lasts 0.05-0.2 s); absolute: since
+      // 1970. Anything else (e.g. GPS seconds of the week) is left as it is.
+      const bool relative = std::abs(tmin) < 1.0, absolute = tmin >= 1e8 && tmin < 1e10;
+      if (std::isfinite(tmin) && tmin != 0.0 && (relative || absolute)) {
+        out.t = absolute ? tmin : out.t + tmin;
         for (double& t : out.cloud.time) t -= tmin;
       }
     }

@@ -81,14 +81,15 @@ TEST(FolderTimes, IndicesAndRepeatedTimesFallBackToTheRate) {
 }
 
 // Point times relative to the sweep's end (negative) are shifted to start at 0, the sweep moved
-// to its first point; absolute point times (since 1970) give the sweep's time.
+// to its first point; absolute point times (since 1970) give the sweep's time; others are kept.
 TEST(FolderTimes, PointTimesStartAtZeroAtTheSweepsFirstPoint) {
   Dir d("pointtimes");
   write_cloud(d.path / "000000.pcd", cloud({-0.1, -0.075, -0.05, -0.025, 0.0}));
   write_cloud(d.path / "000001.pcd", cloud({1415069209.3, 1415069209.325, 1415069209.35, 1415069209.375, 1415069209.4}));
   write_cloud(d.path / "000002.pcd", cloud({0.0, 0.025, 0.05, 0.075, 0.1}));
+  write_cloud(d.path / "000003.pcd", cloud({345678.1, 345678.125, 345678.15, 345678.175, 345678.2}));
   const auto s = read_all(d.path);
-  ASSERT_EQ(s.size(), 3u);
+  ASSERT_EQ(s.size(), 4u);
   EXPECT_NEAR(s[0].t, -0.1, 1e-12);
   EXPECT_NEAR(s[0].cloud.time[0], 0.0, 1e-12);
   EXPECT_NEAR(s[0].cloud.time[4], 0.1, 1e-12);
@@ -96,6 +97,9 @@ TEST(FolderTimes, PointTimesStartAtZeroAtTheSweepsFirstPoint) {
   EXPECT_NEAR(s[1].cloud.time[4], 0.1, 1e-6);
   EXPECT_DOUBLE_EQ(s[2].t, 0.2);
   EXPECT_DOUBLE_EQ(s[2].cloud.time[4], 0.1);
+  // Neither (GPS seconds of the week): left as they are.
+  EXPECT_DOUBLE_EQ(s[3].t, 0.3);
+  EXPECT_DOUBLE_EQ(s[3].cloud.time[0], 345678.1);
 }
 
 // A PCD whose per-point field is "timestamp" (absolute seconds, double, as some drivers write it):

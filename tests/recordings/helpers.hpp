@@ -12,8 +12,18 @@
 #include <string>
 #include <vector>
 
+#include "wearmap/io/recording.hpp"
+
 namespace rectest {
 namespace fs = std::filesystem;
+
+// Every sweep of a stream, in order.
+inline std::vector<wearmap::Sweep> read_all(wearmap::SweepStream& s) {
+  std::vector<wearmap::Sweep> out;
+  wearmap::Sweep sw;
+  while (s.next(sw)) out.push_back(std::move(sw));
+  return out;
+}
 
 inline fs::path shared_pcap() { return fs::path(WEARMAP_SHARED_DATA) / "vlp16-indoor-static" / "vlp16-50frames.pcap"; }
 

@@ -161,3 +161,25 @@ TEST(BadBagTf, ANonFiniteStaticTransformIsAnError) {
   Recording rec = open_recording(bag, o);
   EXPECT_EQ(rec.lidars.size(), 1u);
 }
+
+// The lidar's frame may be the tree's root itself (the body): its extrinsic is the identity, the
+// IMU's comes from the transform to it.
+TEST(BagTf, ALidarFrameThatIsTheRootIsTheBody) {
+  if (!python_rosbag_available()) GTEST_SKIP() << "/usr/bin/python3 cannot import rosbag (python3-rosbag missing)";
+  TempDir tmp("roottf");
+  make_source(tmp.path / "src", {});
+  {
+    std::ofstream f(tmp.path / "tf.txt");
+    f << "base_link imu_link 0.1 -0.2 0.3 0 0 0 1\n";
+  }
+  const fs::path bag = tmp.path / "root.bag";
+  ASSERT_EQ(run_make_test_bag(tmp.path / "src", bag,
+                              "--frame base_link --imu-frame imu_link --tf '" + (tmp.path / "tf.txt").string() + "'"),
+            0);
+  Recording rec = open_recording(bag);
+  EXPECT_EQ(rec.rig.body_frame, "base_link");
+  ASSERT_EQ(rec.rig.lidars.size(), 1u);
+  EXPECT_TRUE(rec.rig.lidars[0].T_body_sensor.isApprox(Eigen::Isometry3d::Identity()));
+  ASSERT_TRUE(rec.rig.imu);
+  EXPECT_TRUE(rec.rig.imu->T_body_sensor.translation().isApprox(Eigen::Vector3d(0.1, -0.2, 0.3)));
+}

@@ -20,13 +20,6 @@ int make_packet_bag(const fs::path& bag, const std::string& args) {
                           shared_pcap().string() + "' '" + bag.string() + "' " + args + " >/dev/null 2>&1";
   return std::system(cmd.c_str());
 }
-
-std::vector<Sweep> read_all(SweepStream& s) {
-  std::vector<Sweep> out;
-  Sweep sw;
-  while (s.next(sw)) out.push_back(std::move(sw));
-  return out;
-}
 }  // namespace
 
 // 38 packets a message (about half a 20 Hz rotation: the messages do not follow the rotations)

@@ -12,13 +12,6 @@ using namespace rectest;
 
 namespace {
 
-std::vector<Sweep> read_all(Vlp16PcapStream& s) {
-  std::vector<Sweep> out;
-  Sweep sw;
-  while (s.next(sw)) out.push_back(std::move(sw));
-  return out;
-}
-
 // Expects an Error whose one-line message names the file and contains `reason`.
 template <typename F>
 void expect_file_error(F&& f, const fs::path& file, const std::string& reason) {

@@ -17,6 +17,7 @@
 #include "wearmap/io/velodyne.hpp"
 
 using namespace wearmap;
+using rectest::read_all;
 using rectest::TempDir;
 namespace fs = std::filesystem;
 
@@ -65,13 +66,6 @@ Rig two_lidar_rig(int port0, int port1) {
   b.T_body_sensor.translation() = Eigen::Vector3d(0.0, -0.15, 0.2);
   rig.lidars = {a, b};
   return rig;
-}
-
-std::vector<Sweep> read_all(SweepStream& s) {
-  std::vector<Sweep> out;
-  Sweep sw;
-  while (s.next(sw)) out.push_back(std::move(sw));
-  return out;
 }
 }  // namespace
 
