@@ -26,7 +26,8 @@ void add_run_options(CLI::App& sub, RunCliOptions& o, bool with_mode) {
   sub.add_flag("--force", o.force, "write into a non-empty --out");
   sub.add_option("--rig", o.rig, "rig.yaml overriding the recording's");
   sub.add_option("--imu-file", o.imu_file, "imu.csv for a pcap");
-  sub.add_option("--lidar-topic", o.lidar_topic, "bag: PointCloud2 topic(s), comma list in rig order (default: the rig's `topic:`, by lidar name, or the only one)");
+  sub.add_option("--lidar-topic", o.lidar_topic,
+                 "bag: lidar topic(s), a comma list in rig order (default: the rig's `topic:`, by lidar name, or the only one)");
   sub.add_option("--imu-topic", o.imu_topic, "bag: Imu topic (default: the only one)");
   sub.add_option("--port", o.port, "pcap: UDP data port of the first lidar (the others: rig `port:`)")
       ->check(CLI::Range(1, 65535))->capture_default_str();

@@ -1,7 +1,7 @@
 #pragma once
-// Internal: ROS1 serialized sensor_msgs/PointCloud2, sensor_msgs/Imu and velodyne_msgs/VelodyneScan, decoded directly from the
-// message bytes a bag stores (ROS serialization: little endian, uint32-length-prefixed strings and
-// arrays). Decoding them here, rather than through the generated sensor_msgs headers, keeps the
+// Internal: ROS1 serialized sensor_msgs/PointCloud2, sensor_msgs/Imu, velodyne_msgs/VelodyneScan
+// and tf2_msgs/TFMessage, decoded directly from the message bytes a bag stores (ROS
+// serialization: little endian, uint32-length-prefixed strings and arrays). Decoding them here, rather than through the generated sensor_msgs headers, keeps the
 // ROS message headers (which do not compile as C++20) out of wearmap.
 #include <array>
 #include <cstdint>

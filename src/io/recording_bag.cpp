@@ -23,9 +23,7 @@ std::string fixed(double v, int digits) {
   s << std::fixed << std::setprecision(digits) << v;
   return s.str();
 }
-}  // namespace
 
-namespace {
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -47,8 +45,9 @@ const BagTopic* find_topic(const std::vector<BagTopic>& topics, const std::strin
 
 double topic_hz(const BagTopic& t) { return t.messages > 1 && t.end > t.begin ? (t.messages - 1) / (t.end - t.begin) : 0.0; }
 
-// The lidar topic (PointCloud2 or VelodyneScan) of rig lidar i: given (--lidar-topic's i-th entry, else the rig's `topic:`),
-// else the one untaken topic whose name holds the lidar's name, else (first lidar) the only one.
+// The lidar topic (PointCloud2 or VelodyneScan) of rig lidar i: given (--lidar-topic's i-th entry,
+// else the rig's `topic:`), else the one untaken topic whose name holds the lidar's name, else
+// (first lidar) the only one.
 // "" when a further lidar has none: it is left out, with a warning.
 std::string lidar_topic(const std::filesystem::path& path, const std::vector<BagTopic>& topics, const Rig& rig,
                         size_t i, const std::string& given, const std::vector<std::string>& taken) {
@@ -66,7 +65,8 @@ std::string lidar_topic(const std::filesystem::path& path, const std::vector<Bag
   if (rig.lidars.size() == 1 || prefer_clouds(free, topics).size() == 1)
     return pick_topic(path, topics, "", kLidarTypes, false);
   throw Error(path.string(), "several lidar topics (" + std::string(kLidarTypes) + ") and none named after rig lidar '" +
-                                 rig.lidars[0].name + "': give each rig lidar a `topic:` in rig.yaml, or choose one with --lidar-topic");
+                                 rig.lidars[0].name +
+                                 "': give each rig lidar a `topic:` in rig.yaml, or choose one with --lidar-topic");
 }
 
 // Rotations per second of a stream, from its first two sweeps (0 when it has fewer).
@@ -124,8 +124,10 @@ Recording open_bag_recording(const std::filesystem::path& path, const RecordingO
     LidarConfig lidar = rec.rig.lidars[i];
     const std::string topic = lidar_topic(path, topics, rec.rig, i, i < given.size() ? given[i] : lidar.topic, chosen);
     if (topic.empty()) {
-      rec.warnings.push_back(path.string() + ": rig lidar '" + lidar.name + "' has no lidar topic (give it a `topic:` in rig.yaml); reading " + std::to_string(chosen.size()) +
-                             " lidar topic(s): " + chosen[0] + (chosen.size() > 1 ? ", ..." : ""));
+      rec.warnings.push_back(path.string() + ": rig lidar '" + lidar.name +
+                             "' has no lidar topic (give it a `topic:` in rig.yaml); reading " +
+                             std::to_string(chosen.size()) + " lidar topic(s): " + chosen[0] +
+                             (chosen.size() > 1 ? ", ..." : ""));
       continue;
     }
     chosen.push_back(topic);
