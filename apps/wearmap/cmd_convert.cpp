@@ -59,7 +59,7 @@ wearmap::cli::Runner setup(CLI::App& sub) {
     }
     if (crs) {
       wo.crs_wkt = crs->wkt;
-      wo.crs_label = crs->id.empty() ? crs->name : crs->id + " (" + crs->name + ")";
+      wo.crs_label = crs->label();
     }
     wearmap::write_cloud(opt->output, cloud, wo);
     std::cout << opt->input << ": " << read << " points (" << st.dropped_nonfinite << " non-finite dropped)";

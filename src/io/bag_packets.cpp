@@ -3,7 +3,6 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
-#include <deque>
 #include <iostream>
 
 #include "bag_msgs.hpp"
@@ -19,37 +18,23 @@ class BagPacketStream : public SweepStream {
   BagPacketStream(std::shared_ptr<rosbag::Bag> bag, std::filesystem::path path, std::string topic,
                   const VelodyneConfig& config, bool report, size_t sweeps_hint)
       : bag_(std::move(bag)), path_(std::move(path)), topic_(std::move(topic)), config_(config), report_(report),
-        sweeps_hint_(sweeps_hint),
-        view_(*bag_, rosbag::TopicQuery(topic_)), it_(view_.begin()), splitter_(config.split_azimuth_deg) {}
+        sweeps_hint_(sweeps_hint), view_(*bag_, rosbag::TopicQuery(topic_)), it_(view_.begin()),
+        sweeps_(config.split_azimuth_deg, false) {}
 
   size_t size_hint() const override { return sweeps_hint_; }
 
   bool next(Sweep& out) override {
     for (;;) {
-      while (!ready_.empty()) {
-        LidarSweep sw = std::move(ready_.front());
-        ready_.pop_front();
-        if (!sw.complete) {
-          ++partial_;
-          continue;
-        }
-        out.index = sweeps_++;
-        out.t = first_stamp_ + (sw.t0_lidar_s - anchor_toh_us_ * 1e-6);
-        out.cloud = std::move(sw.cloud);
-        out.source = path_.string() + " " + topic_ + " packets " + std::to_string(sw.first_packet) + "-" +
-                     std::to_string(sw.last_packet);
-        return true;
-      }
+      if (sweeps_.next(out, path_.string() + " " + topic_)) return true;
       if (it_ == view_.end()) {
         if (ended_) break;
         ended_ = true;
-        LidarSweep last;
-        if (splitter_.finish(last)) ready_.push_back(std::move(last));
+        sweeps_.finish();
         continue;
       }
       read_message();
     }
-    if (packets_ == 0 && !reported_) {
+    if (sweeps_.packets() == 0 && !reported_) {
       reported_ = true;
       throw Error(path_.string(), topic_ + ": no VLP-16 data packets in " + std::to_string(message_) + " message(s)");
     }
@@ -73,7 +58,6 @@ class BagPacketStream : public SweepStream {
     } catch (const std::exception& e) {
       throw Error(where, std::string("cannot read the message: ") + e.what());
     }
-    std::vector<LidarSweep> done;
     for (const VelodynePacketRef& r : refs_) {
       try {
         decode_vlp16_packet(r.data, kVelodyneScanPacketBytes, config_, packet_);
@@ -81,10 +65,8 @@ class BagPacketStream : public SweepStream {
         ++malformed_;
         continue;
       }
-      if (packets_ == 0) first_stamp_ = r.stamp, anchor_toh_us_ = packet_.toh_us;
-      splitter_.add(packet_, packets_++, done);
+      sweeps_.add(packet_, r.stamp);
     }
-    for (auto& d : done) ready_.push_back(std::move(d));
   }
 
   std::shared_ptr<rosbag::Bag> bag_;
@@ -95,14 +77,11 @@ class BagPacketStream : public SweepStream {
   size_t sweeps_hint_;
   rosbag::View view_;
   rosbag::View::iterator it_;
-  SweepSplitter splitter_;
+  PacketSweeps sweeps_;
   VelodynePacket packet_;
   std::vector<uint8_t> buf_;
   std::vector<VelodynePacketRef> refs_;
-  std::deque<LidarSweep> ready_;
-  size_t message_ = 0, packets_ = 0, sweeps_ = 0, partial_ = 0, malformed_ = 0;
-  double first_stamp_ = 0.0;
-  uint32_t anchor_toh_us_ = 0;
+  size_t message_ = 0, malformed_ = 0;
 };
 
 }  // namespace

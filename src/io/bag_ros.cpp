@@ -42,6 +42,10 @@ void message_bytes(const rosbag::MessageInstance& m, const char* type, const cha
                    std::vector<uint8_t>& buf) {
   if (m.getDataType() != type) throw Error(where, "holds a " + m.getDataType() + ", expected " + type);
   if (m.getMD5Sum() != md5) throw Error(where, std::string("has a different ") + type + " definition (md5 " + m.getMD5Sum() + ")");
+  raw_message_bytes(m, buf);
+}
+
+void raw_message_bytes(const rosbag::MessageInstance& m, std::vector<uint8_t>& buf) {
   buf.resize(m.size());
   ros::serialization::OStream s(buf.data(), static_cast<uint32_t>(buf.size()));
   m.write(s);

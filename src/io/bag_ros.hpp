@@ -73,6 +73,8 @@ std::unique_ptr<SweepStream> open_bag_packet_sweeps(std::shared_ptr<rosbag::Bag>
 // throws wearmap::Error(where, ...) otherwise.
 void message_bytes(const rosbag::MessageInstance& m, const char* type, const char* md5, const std::string& where,
                    std::vector<uint8_t>& buf);
+// The serialized message of any type, unchecked.
+void raw_message_bytes(const rosbag::MessageInstance& m, std::vector<uint8_t>& buf);
 
 struct ImuReadStats {
   size_t messages = 0, no_orientation = 0, non_finite = 0, duplicate_stamps = 0;

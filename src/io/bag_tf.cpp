@@ -74,9 +74,8 @@ std::optional<std::pair<std::string, Eigen::Isometry3d>> to_root(const TfTree& t
 std::string topic_frame(const rosbag::Bag& bag, const BagTopic& t) {
   rosbag::View view(bag, rosbag::TopicQuery(t.name));
   for (const rosbag::MessageInstance& m : view) {
-    std::vector<uint8_t> buf(m.size());
-    ros::serialization::OStream s(buf.data(), static_cast<uint32_t>(buf.size()));
-    m.write(s);
+    std::vector<uint8_t> buf;
+    raw_message_bytes(m, buf);
     try {
       return frame_name(parse_header(buf).frame_id);
     } catch (const Error&) {

@@ -2,8 +2,6 @@
 
 #include <proj.h>
 
-#include <memory>
-
 #include "wearmap/core/error.hpp"
 
 namespace wearmap {
@@ -20,10 +18,9 @@ struct Obj {
   }
 };
 
-std::string id_of(PJ_CONTEXT* ctx, PJ* pj) {
+std::string id_of(PJ* pj) {
   const char* auth = proj_get_id_auth_name(pj, 0);
   const char* code = proj_get_id_code(pj, 0);
-  (void)ctx;
   return auth && code ? std::string(auth) + ":" + code : "";
 }
 
@@ -50,7 +47,7 @@ Crs resolve_crs(const std::string& user, const std::string& what) {
   Crs out;
   out.wkt = wkt;
   out.name = proj_get_name(o.pj);
-  out.id = id_of(c.ctx, o.pj);
+  out.id = id_of(o.pj);
   return out;
 }
 
@@ -59,8 +56,7 @@ std::string describe_crs_wkt(const std::string& wkt) {
   proj_log_level(c.ctx, PJ_LOG_NONE);
   Obj o{proj_create(c.ctx, wkt.c_str())};
   if (!o.pj) return "";
-  const std::string id = id_of(c.ctx, o.pj);
-  return std::string(proj_get_name(o.pj)) + (id.empty() ? "" : " (" + id + ")");
+  return Crs{wkt, proj_get_name(o.pj), id_of(o.pj)}.label();
 }
 
 }  // namespace wearmap

@@ -135,7 +135,8 @@ Recording open_bag_recording(const std::filesystem::path& path, const RecordingO
     const BagTopic& t = *find_topic(topics, topic);
     // Packets and slices: the rate of the rotations they make up; whole sweeps: the message rate.
     const bool joined = t.type == kVelodyneScanType || topic_hz(t) > kSliceTopicHz;
-    const double rate = joined ? peek_rotation_hz(*lidar_stream(open_bag(path), path, t, options, false, 0)) : topic_hz(t);
+    // (The peek reads the shared Bag: opening another one scans every record header of the file.)
+    const double rate = joined ? peek_rotation_hz(*lidar_stream(bag, path, t, options, false, 0)) : topic_hz(t);
     const size_t hint = joined && rate > 0 ? static_cast<size_t>(std::floor((t.end - t.begin) * rate)) : 0;
     if (!options.rig_path && rate > 0) {
       lidar.rate_hz = std::round(10.0 * rate) / 10.0;

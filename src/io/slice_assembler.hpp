@@ -21,7 +21,6 @@ class SliceAssembler {
   // first point's time, cloud.time from t); the slice itself begins the next sweep.
   bool add(PointCloud&& slice, double t0, const std::string& source, Sweep& out);
 
-  size_t sweeps() const { return sweeps_; }
   size_t slices_in_sweeps() const { return slices_in_sweeps_; }  // the slices of the returned sweeps
 
  private:

@@ -26,17 +26,16 @@ std::vector<std::string> PcapStats::warnings() const {
 
 struct Vlp16PcapStream::Impl {
   Impl(const std::filesystem::path& p, const PcapOptions& o)
-      : reader(p), options(o), splitter(o.velodyne.split_azimuth_deg) {}
+      : reader(p), options(o), sweeps(o.velodyne.split_azimuth_deg, o.keep_partial) {}
 
   // Reads records until a sweep is ready or the capture ends.
   void pump() {
     detail::UdpDatagram dg;
     detail::RecordKind kind;
-    while (ready.empty() && !eof) {
+    while (!sweeps.ready() && !eof) {
       if (!reader.next(dg, kind)) {
         eof = true;
-        LidarSweep last;
-        if (splitter.finish(last)) ready.push_back(std::move(last));
+        sweeps.finish();
         break;
       }
       ++stats.records;
@@ -79,7 +78,6 @@ struct Vlp16PcapStream::Impl {
   void add_packet(double pcap_time) {
     if (stats.data_packets == 0) {
       stats.first_time = pcap_time;
-      anchor_toh_us = packet.toh_us;
       stats.return_mode = packet.return_mode;
     } else {
       if (packet.return_mode != stats.return_mode) stats.mixed_return_modes = true;
@@ -89,21 +87,20 @@ struct Vlp16PcapStream::Impl {
     stats.return_mode = packet.return_mode;
     stats.product_id = packet.product_id;
     stats.last_time = pcap_time;
-    stats.lidar_span_s = (hours * 3600e6 + packet.toh_us - static_cast<double>(anchor_toh_us)) * 1e-6;
+    sweeps.add(packet, pcap_time);
+    stats.lidar_span_s = (hours * 3600e6 + packet.toh_us - static_cast<double>(sweeps.anchor_toh_us())) * 1e-6;
     stats.no_return += packet.no_return;
     stats.points += packet.points.size();
-    splitter.add(packet, stats.data_packets, ready);
     ++stats.data_packets;
   }
 
   detail::PcapReader reader;
   PcapOptions options;
-  SweepSplitter splitter;
+  PacketSweeps sweeps;
   VelodynePacket packet;
-  std::vector<LidarSweep> ready;  // at most a few: one packet completes at most one sweep
   PcapStats stats;
   bool eof = false, reported = false;
-  uint32_t anchor_toh_us = 0, last_toh_us = 0;
+  uint32_t last_toh_us = 0;
   double hours = 0;
 };
 
@@ -121,20 +118,12 @@ bool Vlp16PcapStream::next(Sweep& out) {
   Impl& m = *impl_;
   for (;;) {
     m.pump();
-    if (m.ready.empty()) break;
-    LidarSweep sw = std::move(m.ready.front());
-    m.ready.erase(m.ready.begin());
-    if (!sw.complete && !m.options.keep_partial) {
-      ++m.stats.partial_sweeps_dropped;
-      continue;
-    }
-    out.index = m.stats.sweeps++;
     // Lidar clock anchored at the first data packet's record time (see the header).
-    out.t = m.stats.first_time + (sw.t0_lidar_s - m.anchor_toh_us * 1e-6);
-    out.cloud = std::move(sw.cloud);
-    out.source = m.reader.path().string() + " data packets " + std::to_string(sw.first_packet) + "-" +
-                 std::to_string(sw.last_packet);
-    return true;
+    const bool got = m.sweeps.next(out, m.reader.path().string() + " data");
+    m.stats.sweeps = m.sweeps.sweeps();
+    m.stats.partial_sweeps_dropped = m.sweeps.partial_dropped();
+    if (got) return true;
+    if (m.eof) break;  // (next() emptied the ready sweeps: only partial ones were left)
   }
   if (m.stats.data_packets == 0 && !m.reported) {
     m.reported = true;

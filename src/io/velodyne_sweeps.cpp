@@ -77,4 +77,31 @@ bool SweepSplitter::finish(LidarSweep& out) {
   return true;
 }
 
+void PacketSweeps::add(const VelodynePacket& packet, double time_s) {
+  if (packets_ == 0) first_time_ = time_s, anchor_toh_us_ = packet.toh_us;
+  splitter_.add(packet, packets_++, ready_);
+}
+
+void PacketSweeps::finish() {
+  LidarSweep last;
+  if (splitter_.finish(last)) ready_.push_back(std::move(last));
+}
+
+bool PacketSweeps::next(Sweep& out, const std::string& prefix) {
+  while (!ready_.empty()) {
+    LidarSweep sw = std::move(ready_.front());
+    ready_.erase(ready_.begin());
+    if (!sw.complete && !keep_partial_) {
+      ++partial_dropped_;
+      continue;
+    }
+    out.index = sweeps_++;
+    out.t = first_time_ + (sw.t0_lidar_s - anchor_toh_us_ * 1e-6);
+    out.cloud = std::move(sw.cloud);
+    out.source = prefix + " packets " + std::to_string(sw.first_packet) + "-" + std::to_string(sw.last_packet);
+    return true;
+  }
+  return false;
+}
+
 }  // namespace wearmap

@@ -184,7 +184,7 @@ void write_outputs(const RunResult& r, const fs::path& out, const std::function<
   if (!r.config.crs.empty()) {
     const Crs crs = resolve_crs(r.config.crs);
     wo.crs_wkt = crs.wkt;
-    wo.crs_label = crs.id.empty() ? crs.name : crs.id + " (" + crs.name + ")";
+    wo.crs_label = crs.label();
   }
   while (std::getline(ss, fmt, ','))
     maps.push_back([&r, wo, path = out / ("map." + fmt)] {

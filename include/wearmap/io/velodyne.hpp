@@ -107,6 +107,33 @@ class SweepSplitter {
   double first_point_us_ = 0.0;
 };
 
+// Decoded packets -> sweeps on the recording's clock, for a pcap and a bag of packets alike:
+// split by SweepSplitter, the lidar clock (time past the hour) anchored once at the first
+// packet's time (its pcap record time or bag stamp), the partial rotations at the ends dropped
+// unless keep_partial.
+class PacketSweeps {
+ public:
+  PacketSweeps(double split_azimuth_deg, bool keep_partial) : splitter_(split_azimuth_deg), keep_partial_(keep_partial) {}
+  void add(const VelodynePacket& packet, double time_s);  // in packet order
+  void finish();                                           // no more packets
+  // The next sweep (index, t, cloud, source = prefix + " packets A-B"); false when none is ready.
+  bool next(Sweep& out, const std::string& prefix);
+  bool ready() const { return !ready_.empty(); }
+  size_t packets() const { return packets_; }
+  size_t sweeps() const { return sweeps_; }
+  size_t partial_dropped() const { return partial_dropped_; }
+  double first_time() const { return first_time_; }
+  uint32_t anchor_toh_us() const { return anchor_toh_us_; }
+
+ private:
+  SweepSplitter splitter_;
+  bool keep_partial_;
+  std::vector<LidarSweep> ready_;  // at most a few: one packet completes at most one sweep
+  size_t packets_ = 0, sweeps_ = 0, partial_dropped_ = 0;
+  double first_time_ = 0.0;
+  uint32_t anchor_toh_us_ = 0;
+};
+
 // ---- pcap captures ----------------------------------------------------------------------------
 
 struct PcapOptions {
