@@ -25,6 +25,8 @@ recovery_resolution_m: 2.0   # coarser map for the retry of a suspicious sweep
 local_map_radius_m: 0.0      # > 0: bounded NDT map around the wearer (very long walks)
 ndt_fine_resolution_m: 0.5   # second, finer NDT stage after the 1 m one (0 = off)
 ndt_fine_neighbors: 1        # 1, 7 or 27 voxels per point in the fine stage
+ndt_fine_guess_check_m: 0.05 # fine stage also from the guess when the 1 m stage moved more (0 = off)
+ndt_fine_guess_margin: 0.06  # the guess's solution kept unless the other scores this much better
 ndt_first_stage_stride: 2    # with the fine stage: the 1 m stage aligns every k-th point (1 = all)
 # ICP baselines
 icp_max_correspondence_m: 0.5

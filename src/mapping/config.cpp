@@ -38,6 +38,8 @@ void visit_fields(Config& c, Visitor&& v) {
   v("local_map_radius_m", c.local_map_radius_m);
   v("ndt_fine_resolution_m", c.ndt_fine_resolution_m);
   v("ndt_fine_neighbors", c.ndt_fine_neighbors);
+  v("ndt_fine_guess_check_m", c.ndt_fine_guess_check_m);
+  v("ndt_fine_guess_margin", c.ndt_fine_guess_margin);
   v("ndt_first_stage_stride", c.ndt_first_stage_stride);
   v("icp_max_correspondence_m", c.icp_max_correspondence_m);
   v("icp_map_voxel_m", c.icp_map_voxel_m);
@@ -168,6 +170,9 @@ void validate(const RunConfig& c) {
     throw usage_error("ndt_neighbors", "must be 1, 7 or 27");
   if (c.ndt_fine_neighbors != 1 && c.ndt_fine_neighbors != 7 && c.ndt_fine_neighbors != 27)
     throw usage_error("ndt_fine_neighbors", "must be 1, 7 or 27");
+  if (!(c.ndt_fine_guess_check_m >= 0.0)) throw usage_error("ndt_fine_guess_check_m", "must be >= 0 (0 = off)");
+  if (!(c.ndt_fine_guess_margin >= 0.0 && c.ndt_fine_guess_margin < 1.0))
+    throw usage_error("ndt_fine_guess_margin", "must be in [0, 1)");
   if (c.ndt_first_stage_stride < 1) throw usage_error("ndt_first_stage_stride", "must be >= 1");
   if (c.max_iterations < 1) throw usage_error("max_iterations", "must be >= 1");
   if (c.num_threads < 1) throw usage_error("num_threads", "must be >= 1");

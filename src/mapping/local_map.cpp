@@ -1,5 +1,6 @@
 #include "wearmap/mapping/local_map.hpp"
 
+#include <cmath>
 #include <optional>
 
 #include "wearmap/core/pose.hpp"
@@ -8,6 +9,49 @@
 #include "wearmap/registration/registration.hpp"
 
 namespace wearmap {
+
+namespace {
+
+bool near_pose(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, double m, double deg) {
+  return translation_error_m(A, B) < m && rotation_error_deg(A, B) < deg;
+}
+
+// The fine stage, from the first stage's result `r`. r takes the chosen pose and the iterations and
+// time of the fine solves, but keeps its own score, fitness and Hessian, so the health checks
+// (score relative to recent sweeps, fitness, conditioning) judge one scale throughout.
+// A fine solution is taken when it converged, more than half the points found a Gaussian, and it
+// stayed within 10 cm / 1 deg of where it started or of the guess (it only refines).
+// The 1 m first stage can pull a good guess into a wrong minimum: at a door and along a corridor
+// it moved 5-14 cm away from a guess 1-2 cm from the truth, depending on where its grid lies
+// (BENCHMARK.md, session 12). So when it moved more than ndt_fine_guess_check_m (or 10x that in
+// degrees), or its refinement is not taken, the fine stage also runs from the motion-model guess.
+// That solution wins unless the other scores better by more than ndt_fine_guess_margin (a fraction
+// of the score): the wrong minima scored 1-7% better than the solution near the truth, the
+// corrections of a poor guess 12-19%.
+void refine_fine(const NdtMap& fine_map, const std::vector<Eigen::Vector3d>& pts, const Eigen::Isometry3d& T_guess,
+                 const RegistrationSettings& fine, const RunConfig& c, RegistrationResult& r) {
+  auto usable = [](const RegistrationResult& x) { return x.converged && x.num_correspondences * 2 > x.num_points; };
+  auto near_10cm = [](const RegistrationResult& x, const Eigen::Isometry3d& T) {
+    return near_pose(x.T_target_source, T, 0.10, 1.0);
+  };
+  const RegistrationResult f = align_ndt(fine_map, pts, r.T_target_source, fine);
+  r.iterations += f.iterations;
+  r.time_ms += f.time_ms;
+  const bool f_taken = usable(f) && (near_10cm(f, r.T_target_source) || near_10cm(f, T_guess));
+  const RegistrationResult* take = f_taken ? &f : nullptr;
+  const double check = c.ndt_fine_guess_check_m;
+  RegistrationResult g;
+  if (check > 0.0 && (!take || !near_pose(r.T_target_source, T_guess, check, check * 10.0))) {
+    g = align_ndt(fine_map, pts, T_guess, fine);
+    r.iterations += g.iterations;
+    r.time_ms += g.time_ms;
+    if (usable(g) && near_10cm(g, T_guess) && (!take || g.score < take->score + c.ndt_fine_guess_margin * std::abs(take->score)))
+      take = &g;
+  }
+  if (take) r.T_target_source = take->T_target_source;
+}
+
+}  // namespace
 
 struct LocalMap::Impl {
   RunConfig config;
@@ -78,11 +122,8 @@ RegistrationResult LocalMap::align(const std::vector<Eigen::Vector3d>& pts, cons
     if (ndt && (coarse || !m.ndt_fine || m.adds < kFineAfterSweeps))
       return align_ndt(coarse ? *m.ndt_coarse : *m.ndt, pts, T_guess, s);
     if (ndt) {
-      // Second, finer stage from the first stage's result (its basin is narrower: ~ its resolution).
-      // It only refines: its pose is taken when it stays within 10 cm / 1 deg of the first stage's,
-      // and the result keeps the first stage's score, fitness and Hessian, so the health checks
-      // (score relative to recent sweeps, fitness, conditioning) judge one scale throughout.
-      // The first stage only finds the fine stage's basin: every k-th point is enough.
+      // Second, finer stage from the first stage's result (its basin is narrower: ~ its resolution;
+      // refine_fine). The first stage only finds the fine stage's basin: every k-th point is enough.
       const size_t stride = size_t(m.config.ndt_first_stage_stride);
       std::vector<Eigen::Vector3d> thinned;
       if (stride > 1) {
@@ -92,13 +133,7 @@ RegistrationResult LocalMap::align(const std::vector<Eigen::Vector3d>& pts, cons
       RegistrationResult r = align_ndt(*m.ndt, stride > 1 ? thinned : pts, T_guess, s);
       RegistrationSettings fine = s;  // the resolution is the fine map's own
       fine.neighbors = m.config.ndt_fine_neighbors;
-      const RegistrationResult f = align_ndt(*m.ndt_fine, pts, r.T_target_source, fine);
-      const bool refines = f.converged && f.num_correspondences * 2 > f.num_points &&
-                           translation_error_m(f.T_target_source, r.T_target_source) < 0.10 &&
-                           rotation_error_deg(f.T_target_source, r.T_target_source) < 1.0;
-      if (refines) r.T_target_source = f.T_target_source;
-      r.iterations += f.iterations;
-      r.time_ms += f.time_ms;
+      refine_fine(*m.ndt_fine, pts, T_guess, fine, m.config, r);
       return r;
     }
     const IcpTarget target(m.points->near(T_guess.translation(), m.config.icp_target_radius_m),

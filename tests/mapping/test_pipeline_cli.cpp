@@ -8,9 +8,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "wearmap/io/cloud_io.hpp"
 #include "wearmap/io/tum.hpp"
@@ -204,12 +206,50 @@ TEST_F(PipelineCli, BadInputExitsWithOneLine) {
   c = sh("run " + dataset.string() + " --out " + (root / "o3").string() + " --mode sideways");
   EXPECT_EQ(c.code, 2) << c.out;
 }
+// The rig file with its initial_pose block removed (the map frame is then the first sweep's body
+// frame) or replaced by one moved by (dx, dy, dz) m and turned by dyaw deg.
+std::string rig_with_initial_pose(const fs::path& rig_file, bool keep, const Eigen::Vector3d& d = Eigen::Vector3d::Zero(),
+                                  double dyaw = 0) {
+  std::ifstream in(rig_file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), out, line;
+  std::istringstream lines(text);
+  bool in_block = false;
+  double x = 0, y = 0, z = 0, roll = 0, pitch = 0, yaw = 0;
+  int found = 0;
+  while (std::getline(lines, line)) {
+    if (line.rfind("initial_pose:", 0) == 0) {
+      in_block = true;
+      continue;
+    }
+    if (in_block && line.rfind("  ", 0) == 0) {
+      found += std::sscanf(line.c_str(), " xyz: [%lf, %lf, %lf]", &x, &y, &z) == 3;
+      found += std::sscanf(line.c_str(), " rpy_deg: [%lf, %lf, %lf]", &roll, &pitch, &yaw) == 3;
+      continue;
+    }
+    in_block = false;
+    out += line + "\n";
+  }
+  EXPECT_EQ(found, 2) << "initial_pose xyz and rpy_deg in " << rig_file;
+  if (keep) {
+    char block[256];
+    std::snprintf(block, sizeof block, "initial_pose:\n  xyz: [%.9g, %.9g, %.9g]\n  rpy_deg: [%.9g, %.9g, %.9g]\n",
+                  x + d.x(), y + d.y(), z + d.z(), roll, pitch, yaw + dyaw);
+    out += block;
+  }
+  return out;
+}
+
 // Issue 5's accuracy target, end to end through the real CLI: scan-to-map + IMU with the default
 // settings on a ~100 m simulated walk (85 s at 1.2 m/s on university-floor, seed 1: one 78 m round
 // of the route and 24 m of the second) must reach ATE (SE(3)-aligned) <= 2 cm and reference
 // distances RMSE <= 1 cm against the simulator's ground truth (the paper: 13.1 cm).
 // The evaluation (per-sweep RMSE) is switched off: ATE and the reference check do not use it.
-TEST(AccuracyWalk, Walk100mScanToMapImu_AteAtMost2cm_ReferenceRmseAtMost1cm) {
+// The same walk in two other map frames (the NDT grids lie elsewhere on the walls) must reach
+// ATE <= 1 cm too: without initial_pose (any real walk without control points; 1.81 cm before the
+// fine stage also started from the guess, 0.43 cm after) and moved by (0.03, 0.82, 0.43) m and
+// turned by 46.7 deg (4.32 -> 0.52 cm; BENCHMARK.md, session 12). The simulator's own frame has
+// its walls on voxel faces, where the first stage rarely goes wrong.
+TEST(AccuracyWalk, Walk100mScanToMapImu_AteAtMost2cm_ReferenceRmseAtMost1cm_AteAtMost1cmInOtherFrames) {
   const fs::path root = fs::temp_directory_path() / ("wearmap_accuracy_walk_" + std::to_string(::getpid()));
   fs::remove_all(root);
   const fs::path walk = root / "walk", out = root / "run";
@@ -218,7 +258,6 @@ TEST(AccuracyWalk, Walk100mScanToMapImu_AteAtMost2cm_ReferenceRmseAtMost1cm) {
   const Cmd run = sh("run " + walk.string() + " --out " + out.string() + " --evaluate false --map-formats pcd");
   ASSERT_EQ(run.code, 0) << run.out;
   const nlohmann::json s = read_json(out / "summary.json");
-  fs::remove_all(root);
   const double ate = s["trajectory_accuracy"]["ate_se3_aligned"]["rmse_m"];
   const double ate_raw = s["trajectory_accuracy"]["ate_unaligned"]["rmse_m"];
   const double ref = s["reference_accuracy"]["rmse_m"];
@@ -230,6 +269,22 @@ TEST(AccuracyWalk, Walk100mScanToMapImu_AteAtMost2cm_ReferenceRmseAtMost1cm) {
   EXPECT_LE(ate, 0.02) << "ATE SE(3)-aligned (m)";
   EXPECT_LE(ref, 0.01) << "reference distances RMSE (m)";
   EXPECT_GE(checks, 8) << "every reference distance of the site measured";
+
+  const std::pair<const char*, std::string> frames[] = {
+      {"no initial_pose", rig_with_initial_pose(walk / "rig.yaml", false)},
+      {"moved and turned", rig_with_initial_pose(walk / "rig.yaml", true, {0.03, 0.82, 0.43}, 46.7)}};
+  for (const auto& [name, rig] : frames) {
+    const fs::path rig_file = root / "rig_other.yaml", out2 = root / "run_other";
+    std::ofstream(rig_file) << rig;
+    const Cmd r = sh("run " + walk.string() + " --rig " + rig_file.string() + " --out " + out2.string() +
+                     " --evaluate false --map-formats pcd --force");
+    ASSERT_EQ(r.code, 0) << name << ": " << r.out;
+    const nlohmann::json o = read_json(out2 / "summary.json");
+    const double ate_other = o["trajectory_accuracy"]["ate_se3_aligned"]["rmse_m"];
+    std::printf("85 s walk, %s: ATE %.4f m\n", name, ate_other);
+    EXPECT_LE(ate_other, 0.01) << name << ": ATE SE(3)-aligned (m)";
+  }
+  fs::remove_all(root);
 }
 
 }  // namespace

@@ -44,6 +44,13 @@ struct RunConfig {
   // 0 = off). 0.5 m: ATE 1.8 -> 0.55 cm on the 85 s walk; 0.4 m diverged (basin too narrow).
   double ndt_fine_resolution_m = 0.5;
   int ndt_fine_neighbors = 1;          // 1, 7 or 27 voxels per point in the fine stage
+  // The fine stage also starts from the motion-model guess when the first stage moved more than
+  // this (m; 10x it in deg) or its refinement failed; that solution is kept unless the other scores
+  // better by more than the margin (fraction of the score). 0 m = off. 40 placements of the map
+  // frame on the 65 s walk: ATE 0.41-5.85 cm (13 above 1 cm) -> 0.41-1.86 cm (2); without
+  // initial_pose, 4 walks: 1.81-2.19 -> 0.42-0.45 cm (BENCHMARK.md, session 12).
+  double ndt_fine_guess_check_m = 0.05;
+  double ndt_fine_guess_margin = 0.06;
   // With the fine stage, the first stage only has to find its basin: it aligns every k-th point
   // (1 = all). 2 with 27 neighbours: registration thread 3.3-3.6 ms per sweep vs 3.2 with 7 on all
   // points (65 s walk, idle); 27 on all points cost +21-28% CPU end to end.
