@@ -2,13 +2,13 @@
 // replaced (measured in the same run):
 //  - BM_MapBuild_*: merging every sweep of both LiDARs into the 2 cm output map: the open-addressing
 //    CentroidVoxelMap vs the std::unordered_map map it replaced (kept here only, as the baseline);
-//  - BM_Eval_*: the per-sweep relative accuracy: nearest neighbours of the 0.2 m-downsampled sweep in
+//  - BM_Eval_*: the per-sweep relative accuracy: nearest neighbours of the sweep downsampled for registration in
 //    the 5 cm map of earlier sweeps, with the incremental NnGrid vs a kd-tree rebuilt every sweep
 //    from the map points near the wearer (the evaluation before);
-//  - BM_VoxelDownsample_*: one sweep's centroids at the registration (0.2 m) and evaluation (5 cm)
+//  - BM_VoxelDownsample_*: one sweep's centroids at the registration (reg_voxel_m) and evaluation (5 cm)
 //    voxels, as the odometry and the evaluation compute them several times per sweep: the radix
 //    sort of compact keys vs the comparison sort of (key, index) it replaced (kept here only);
-//  - BM_Prepare_*: the odometry's deskew + 0.2 m centroids of a sweep, positions only into reused
+//  - BM_Prepare_*: the odometry's deskew + registration centroids of a sweep, positions only into reused
 //    buffers vs the whole-cloud deskew() + voxel_downsample() it replaced;
 //  - BM_Pipeline: `run_pipeline` end to end (reading, preparing, deskewing, NDT scan-to-map with
 //    IMU, evaluation, both LiDARs into the 2 cm map; outputs are not written) with 1 and 2 threads,
@@ -40,6 +40,8 @@ namespace fs = std::filesystem;
 using namespace wearmap;
 
 namespace {
+
+const double kRegVoxel = RunConfig{}.reg_voxel_m;  // the registration downsampling of `wearmap run`
 
 fs::path dataset(int seconds) { return bench::simulated_walk(seconds); }
 
@@ -200,7 +202,7 @@ void downsample(benchmark::State& state) {
   for (auto _ : state) {
     checksum = 0.0;
     for (const PointCloud& c : clouds)
-      for (double v : {0.2, 0.05}) {
+      for (double v : {kRegVoxel, 0.05}) {
         const PointCloud d = kRadix ? voxel_downsample(c, v, 1) : sort_downsample_baseline(c, v);
         checksum += d.xyz.back().x() + static_cast<double>(d.size());
       }
@@ -213,7 +215,7 @@ void downsample(benchmark::State& state) {
 }
 
 // The odometry's preparation of one sweep (deskew with a constant-velocity motion, 1024 samples,
-// then the 0.2 m centroids it registers), positions only into reused buffers (deskew_positions +
+// then the reg_voxel_m centroids it registers), positions only into reused buffers (deskew_positions +
 // voxel_downsample_xyz: what the odometry does since session 4) vs the whole-cloud path it replaced
 // (deskew() copying the cloud, voxel_downsample() averaging every attribute). Same centroids.
 template <bool kPositions>
@@ -229,10 +231,10 @@ void prepare(benchmark::State& state) {
     for (const PointCloud& c : clouds) {
       if constexpr (kPositions) {
         deskew_positions(c, motion, deskewed);
-        voxel_downsample_xyz(deskewed, 0.2, points);
+        voxel_downsample_xyz(deskewed, kRegVoxel, points);
       } else {
         const PointCloud d = deskew(c, motion);
-        points = voxel_downsample(d, 0.2, 1).xyz;
+        points = voxel_downsample(d, kRegVoxel, 1).xyz;
       }
       checksum += points.back().x() + static_cast<double>(points.size());
     }
@@ -253,7 +255,7 @@ void BM_VoxelDownsample_SortBaseline(benchmark::State& state) { downsample<false
 void BM_MapBuild_OpenAddressing(benchmark::State& state) { map_build<CentroidVoxelMap>(state); }
 void BM_MapBuild_UnorderedMapBaseline(benchmark::State& state) { map_build<UnorderedCentroidMap>(state); }
 
-// Per sweep: RMSE of the 0.2 m-downsampled sweep against the 5 cm map of the earlier sweeps, then the
+// Per sweep: RMSE of the sweep downsampled for registration against the 5 cm map of the earlier sweeps, then the
 // sweep's 5 cm centroids join the map (as SweepEvaluator does, scan-to-map, 1 thread).
 template <bool kGrid>
 void eval(benchmark::State& state) {
@@ -262,7 +264,7 @@ void eval(benchmark::State& state) {
   for (size_t k = 0; k < kSweeps; ++k) {  // the primary LiDAR
     PointCloud c;
     c.xyz = sweeps[k].xyz;
-    queries.push_back(voxel_downsample(c, 0.2).xyz);
+    queries.push_back(voxel_downsample(c, kRegVoxel).xyz);
     fixed.push_back(voxel_downsample(c, 0.05).xyz);
   }
   double sum_rmse = 0.0;

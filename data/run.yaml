@@ -15,7 +15,7 @@ max_range_m: 120.0
 body_box_min_m: [-0.5, -0.6, -2.0]   # the wearer
 body_box_max_m: [0.5, 0.4, 0.3]
 min_points: 200              # sweeps with fewer points are skipped (counted warning)
-reg_voxel_m: 0.2             # downsampling of the registered sweep
+reg_voxel_m: 0.15            # downsampling of the registered sweep
 # NDT
 ndt_resolution_m: 1.0
 ndt_min_points_per_voxel: 5
@@ -27,7 +27,7 @@ ndt_fine_resolution_m: 0.5   # second, finer NDT stage after the 1 m one (0 = of
 ndt_fine_neighbors: 1        # 1, 7 or 27 voxels per point in the fine stage
 ndt_fine_guess_check_m: 0.05 # fine stage also from the guess when the 1 m stage moved more (0 = off)
 ndt_fine_guess_margin: 0.06  # the guess's solution kept unless the other scores this much better
-ndt_first_stage_stride: 2    # with the fine stage: the 1 m stage aligns every k-th point (1 = all)
+ndt_first_stage_stride: 3    # with the fine stage: the 1 m stage aligns every k-th point (1 = all)
 # ICP baselines
 icp_max_correspondence_m: 0.5
 icp_map_voxel_m: 0.2

@@ -117,7 +117,7 @@ RegistrationResult LocalMap::align(const std::vector<Eigen::Vector3d>& pts, cons
   const bool ndt = m.method == RegistrationMethod::Ndt;
   if (m.to_map) {
     // The fine map needs a few sweeps before its voxels hold Gaussians on every wall (from one
-    // 0.2 m-downsampled sweep most 0.5 m voxels have < 5 points: the second sweep looked degenerate).
+    // downsampled sweep most 0.5 m voxels have < 5 points: the second sweep looked degenerate).
     constexpr size_t kFineAfterSweeps = 10;
     if (ndt && (coarse || !m.ndt_fine || m.adds < kFineAfterSweeps))
       return align_ndt(coarse ? *m.ndt_coarse : *m.ndt, pts, T_guess, s);

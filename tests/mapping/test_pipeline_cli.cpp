@@ -137,10 +137,16 @@ TEST_F(PipelineCli, CompareReproducesTheOrderingOfTable4) {
   // (0.120 vs 0.121 m here) once it works.
   EXPECT_LT(std::stod(rows["scan-to-map_imu-on"][3]), std::stod(rows["scan-to-scan_imu-on"][3]))
       << "avg RMSE (Table 4)";
-  // Column 9 is flagged. Scan-to-scan used to cascade into fallbacks from ~2.7 s on (rotation
-  // round-off amplified by the chaining): 13 of these 40 sweeps flagged before the fix (checked).
-  ASSERT_NE(header.find("flagged"), std::string::npos);
-  EXPECT_LE(std::stoi(rows["scan-to-scan_imu-on"][9]), 4) << "scan-to-scan + IMU flagged sweeps of 40";
+  // Scan-to-scan used to cascade into fallbacks from ~2.7 s on (rotation round-off amplified by the
+  // chaining): 13 of these 40 sweeps flagged before the fix (checked then; in session 12, with the
+  // re-orthonormalization taken out again, these 40 sweeps no longer cascade). Counted: the sweeps with
+  // a flag other than 'degenerate' (a weakly constrained direction of the geometry, which calls for
+  // no retry; 3-6 of these 40 sweeps carry it, depending on the downsampling) and the fallbacks.
+  const nlohmann::json s2s_summary = read_json(out / "scan-to-scan_imu-on" / "summary.json");
+  int failing = 0;
+  for (const auto& f : s2s_summary["flagged_sweeps"]) failing += f["flags"].get<std::string>() != "degenerate";
+  EXPECT_LE(failing, 2) << "scan-to-scan + IMU sweeps flagged other than degenerate, of 40";
+  EXPECT_EQ(s2s_summary["sweeps"]["fallback"].get<int>(), 0) << "scan-to-scan + IMU fallbacks";
 }
 
 // The stages run on their own threads with --threads >= 2: the results must be the serial ones,
@@ -245,9 +251,9 @@ std::string rig_with_initial_pose(const fs::path& rig_file, bool keep, const Eig
 // distances RMSE <= 1 cm against the simulator's ground truth (the paper: 13.1 cm).
 // The evaluation (per-sweep RMSE) is switched off: ATE and the reference check do not use it.
 // The same walk in two other map frames (the NDT grids lie elsewhere on the walls) must reach
-// ATE <= 1 cm too: without initial_pose (any real walk without control points; 1.81 cm before the
-// fine stage also started from the guess, 0.43 cm after) and moved by (0.03, 0.82, 0.43) m and
-// turned by 46.7 deg (4.32 -> 0.52 cm; BENCHMARK.md, session 12). The simulator's own frame has
+// ATE <= 1 cm too: without initial_pose (any real walk without control points) and moved by
+// (0.03, 0.82, 0.43) m and turned by 46.7 deg. Session 12's binary before its fixes: 1.81 and
+// 4.30 cm; after them 0.41 and 0.53 cm (BENCHMARK.md, session 12). The simulator's own frame has
 // its walls on voxel faces, where the first stage rarely goes wrong.
 TEST(AccuracyWalk, Walk100mScanToMapImu_AteAtMost2cm_ReferenceRmseAtMost1cm_AteAtMost1cmInOtherFrames) {
   const fs::path root = fs::temp_directory_path() / ("wearmap_accuracy_walk_" + std::to_string(::getpid()));

@@ -29,7 +29,11 @@ struct RunConfig {
   std::array<double, 3> body_box_min_m = {-0.5, -0.6, -2.0};  // the wearer, body frame
   std::array<double, 3> body_box_max_m = {0.5, 0.4, 0.3};
   int min_points = 200;                // sweeps with fewer prepared points are skipped
-  double reg_voxel_m = 0.2;            // downsampling of the registered sweep
+  // Downsampling of the registered sweep. 0.15 (was 0.2, with stride 2 below): one fast turn 1.75 m
+  // from two lab walls, where a solution 14 cm off scored better from 0.2 m points, went from ATE
+  // 1.45 / 1.86 to 0.50 / 0.82 cm (two map frames; 40 frames <= 0.83 cm), for +7% registration CPU
+  // and no change end to end (BENCHMARK.md, session 12).
+  double reg_voxel_m = 0.15;
   // NDT.
   double ndt_resolution_m = 1.0;
   int ndt_min_points_per_voxel = 5;
@@ -53,8 +57,9 @@ struct RunConfig {
   double ndt_fine_guess_margin = 0.06;
   // With the fine stage, the first stage only has to find its basin: it aligns every k-th point
   // (1 = all). 2 with 27 neighbours: registration thread 3.3-3.6 ms per sweep vs 3.2 with 7 on all
-  // points (65 s walk, idle); 27 on all points cost +21-28% CPU end to end.
-  int ndt_first_stage_stride = 2;
+  // points (65 s walk, idle); 27 on all points cost +21-28% CPU end to end. 3 since the 0.15 m
+  // downsampling (about as many points as 2 had at 0.2 m).
+  int ndt_first_stage_stride = 3;
   // ICP baselines (scan-to-map target = map points near the wearer).
   double icp_max_correspondence_m = 0.5;
   double icp_map_voxel_m = 0.2;
