@@ -45,8 +45,8 @@ void refine_fine(const NdtMap& fine_map, const std::vector<Eigen::Vector3d>& pts
     g = align_ndt(fine_map, pts, T_guess, fine);
     r.iterations += g.iterations;
     r.time_ms += g.time_ms;
-    if (usable(g) && near_10cm(g, T_guess) && (!take || g.score < take->score + c.ndt_fine_guess_margin * std::abs(take->score)))
-      take = &g;
+    const bool g_wins = !take || g.score < take->score + c.ndt_fine_guess_margin * std::abs(take->score);
+    if (usable(g) && near_10cm(g, T_guess) && g_wins) take = &g;
   }
   if (take) r.T_target_source = take->T_target_source;
 }

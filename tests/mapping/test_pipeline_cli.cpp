@@ -214,8 +214,8 @@ TEST_F(PipelineCli, BadInputExitsWithOneLine) {
 }
 // The rig file with its initial_pose block removed (the map frame is then the first sweep's body
 // frame) or replaced by one moved by (dx, dy, dz) m and turned by dyaw deg.
-std::string rig_with_initial_pose(const fs::path& rig_file, bool keep, const Eigen::Vector3d& d = Eigen::Vector3d::Zero(),
-                                  double dyaw = 0) {
+std::string rig_with_initial_pose(const fs::path& rig_file, bool keep,
+                                  const Eigen::Vector3d& d = Eigen::Vector3d::Zero(), double dyaw = 0) {
   std::ifstream in(rig_file);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), out, line;
   std::istringstream lines(text);
@@ -258,6 +258,10 @@ std::string rig_with_initial_pose(const fs::path& rig_file, bool keep, const Eig
 TEST(AccuracyWalk, Walk100mScanToMapImu_AteAtMost2cm_ReferenceRmseAtMost1cm_AteAtMost1cmInOtherFrames) {
   const fs::path root = fs::temp_directory_path() / ("wearmap_accuracy_walk_" + std::to_string(::getpid()));
   fs::remove_all(root);
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() { fs::remove_all(dir); }
+  } cleanup{root};  // also when an ASSERT returns early
   const fs::path walk = root / "walk", out = root / "run";
   const Cmd sim = sh("simulate --out " + walk.string() + " --duration 85 --seed 1");
   ASSERT_EQ(sim.code, 0) << sim.out;
@@ -290,7 +294,6 @@ TEST(AccuracyWalk, Walk100mScanToMapImu_AteAtMost2cm_ReferenceRmseAtMost1cm_AteA
     std::printf("85 s walk, %s: ATE %.4f m\n", name, ate_other);
     EXPECT_LE(ate_other, 0.01) << name << ": ATE SE(3)-aligned (m)";
   }
-  fs::remove_all(root);
 }
 
 }  // namespace

@@ -51,8 +51,8 @@ struct RunConfig {
   // The fine stage also starts from the motion-model guess when the first stage moved more than
   // this (m; 10x it in deg) or its refinement failed; that solution is kept unless the other scores
   // better by more than the margin (fraction of the score). 0 m = off. 40 placements of the map
-  // frame on the 65 s walk: ATE 0.41-5.85 cm (13 above 1 cm) -> 0.41-1.86 cm (2); without
-  // initial_pose, 4 walks: 1.81-2.19 -> 0.42-0.45 cm (BENCHMARK.md, session 12).
+  // frame on the 65 s walk, with 0.2 m points: ATE 0.41-5.85 cm (13 above 1 cm) -> 0.41-1.86 cm (2);
+  // without initial_pose, 4 walks: 1.81-2.19 -> 0.42-0.45 cm (BENCHMARK.md, session 12).
   double ndt_fine_guess_check_m = 0.05;
   double ndt_fine_guess_margin = 0.06;
   // With the fine stage, the first stage only has to find its basin: it aligns every k-th point
