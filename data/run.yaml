@@ -9,6 +9,7 @@ imu_heading_prior: false     # prior/both: false = roll/pitch only (gravity); in
 imu_fusion_time_constant_s: 1.0  # with gyro rates: gyro integral pulled to the reports over this (0 = reports as is)
 deskew: auto                 # auto (on when points carry a time) | on | off
 deskew_iterations: 0         # re-deskew with the registered motion + re-register passes
+deskew_redo_deg: 0.5         # also when the registered rotation differs by more (up to 2 passes; 0 = off)
 # Sweep preparation (body frame)
 min_range_m: 1.0
 max_range_m: 120.0

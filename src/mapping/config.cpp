@@ -24,6 +24,7 @@ void visit_fields(Config& c, Visitor&& v) {
   v("imu_fusion_time_constant_s", c.imu_fusion_time_constant_s);
   v("deskew", c.deskew);
   v("deskew_iterations", c.deskew_iterations);
+  v("deskew_redo_deg", c.deskew_redo_deg);
   v("min_range_m", c.min_range_m);
   v("max_range_m", c.max_range_m);
   v("body_box_min_m", c.body_box_min_m);
@@ -176,6 +177,7 @@ void validate(const RunConfig& c) {
   if (c.ndt_first_stage_stride < 1) throw usage_error("ndt_first_stage_stride", "must be >= 1");
   if (c.max_iterations < 1) throw usage_error("max_iterations", "must be >= 1");
   if (c.num_threads < 1) throw usage_error("num_threads", "must be >= 1");
+  if (!(c.deskew_redo_deg >= 0.0)) throw usage_error("deskew_redo_deg", "must be >= 0 deg (0 = off)");
   if (c.deskew_iterations < 0 || c.deskew_iterations > 5) throw usage_error("deskew_iterations", "must be 0..5");
   if (c.max_sweeps < 0) throw usage_error("max_sweeps", "must be >= 0");
   std::stringstream ss(c.map_formats);

@@ -249,6 +249,18 @@ OdometryFrame Odometry::process(double t, double t_sweep, PointCloud body) {
     f.points_body = m.prepare(body, t, t_sweep, motion_est, dt, deskewed);
     f.reg = m.map.align(f.points_body, f.reg.T_target_source, prior, false);
   }
+  // When the registered sweep-to-sweep rotation is not the one the sweep was deskewed with (without
+  // the IMU the constant-velocity guess misses a turn by degrees), deskew again with it and register
+  // again, up to twice. Without the IMU: ATE 4.65 -> 2.21 cm (65 s walk), 7.64 -> 2.43 cm without
+  // initial_pose; with the IMU it hardly ever fires (BENCHMARK.md, session 12).
+  const double redo_deg = m.setup.config.deskew_redo_deg;
+  for (int it = 0; redo_deg > 0.0 && it < 2 && m.deskews(body); ++it) {
+    const Eigen::Isometry3d motion_est = m.T_prev.inverse() * f.reg.T_target_source;
+    if (rotation_error_deg(motion_est, motion) < redo_deg) break;
+    motion = motion_est;
+    f.points_body = m.prepare(body, t, t_sweep, motion_est, dt, deskewed);
+    f.reg = m.map.align(f.points_body, f.reg.T_target_source, prior, false);
+  }
   if (m.first_body) {
     m.redeskew_first(f, body, t, t_sweep, dt, prior, deskewed);
     m.first_body.reset();

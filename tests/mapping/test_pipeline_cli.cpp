@@ -149,6 +149,20 @@ TEST_F(PipelineCli, CompareReproducesTheOrderingOfTable4) {
   EXPECT_EQ(s2s_summary["sweeps"]["fallback"].get<int>(), 0) << "scan-to-scan + IMU fallbacks";
 }
 
+// Without the IMU the constant-velocity guess misses the walk's turns by degrees, and so does the
+// deskewing that uses it: the sweep is deskewed again with the registered rotation when the two
+// differ by more than deskew_redo_deg (0.5). On this 10 s walk scan-to-map without the IMU has
+// ATE 1.49 cm with it and 3.01 cm without it (deskew_redo_deg=0).
+TEST_F(PipelineCli, ScanToMapWithoutImuRedeskewsTurns_AteAtMost2cm) {
+  const fs::path out = root / "imu_off";
+  const Cmd c = sh("run " + dataset.string() + " --out " + out.string() + " --imu off --evaluate false --map-formats pcd");
+  ASSERT_EQ(c.code, 0) << c.out;
+  const nlohmann::json s = read_json(out / "summary.json");
+  EXPECT_EQ(s["config"]["imu"].get<std::string>(), "off");
+  EXPECT_LE(s["trajectory_accuracy"]["ate_se3_aligned"]["rmse_m"].get<double>(), 0.02) << "ATE SE(3)-aligned (m)";
+  EXPECT_EQ(s["sweeps"]["fallback"].get<int>(), 0);
+}
+
 // The stages run on their own threads with --threads >= 2: the results must be the serial ones,
 // bit for bit (frames.csv without its timing columns, trajectory.tum, map.las).
 TEST_F(PipelineCli, ThreadedStagesGiveTheSerialResults) {
