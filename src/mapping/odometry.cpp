@@ -245,8 +245,8 @@ OdometryFrame Odometry::process(double t, double t_sweep, PointCloud body) {
   f.reg = m.map.align(f.points_body, f.T_guess, prior, false);
   // Optional re-deskew with the registered sweep-to-sweep motion, then re-register once more.
   for (int it = 0; it < m.setup.config.deskew_iterations && m.setup.use_deskew; ++it) {
-    const Eigen::Isometry3d motion_est = m.T_prev.inverse() * f.reg.T_target_source;
-    f.points_body = m.prepare(body, t, t_sweep, motion_est, dt, deskewed);
+    motion = m.T_prev.inverse() * f.reg.T_target_source;  // the motion the sweep is deskewed with
+    f.points_body = m.prepare(body, t, t_sweep, motion, dt, deskewed);
     f.reg = m.map.align(f.points_body, f.reg.T_target_source, prior, false);
   }
   // When the registered sweep-to-sweep rotation is not the one the sweep was deskewed with (without
