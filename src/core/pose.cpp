@@ -97,6 +97,10 @@ double rotation_error_deg(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B
   return rotation_angle_rad((A.inverse() * B).linear()) * 180.0 / M_PI;
 }
 
+bool poses_within(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, double max_m, double max_deg) {
+  return translation_error_m(A, B) < max_m && rotation_error_deg(A, B) < max_deg;
+}
+
 Eigen::Isometry3d orthonormalized(const Eigen::Matrix4d& M) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   Eigen::Quaterniond q(Eigen::Matrix3d(M.block<3, 3>(0, 0)));

@@ -12,10 +12,6 @@ namespace wearmap {
 
 namespace {
 
-bool near_pose(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, double m, double deg) {
-  return translation_error_m(A, B) < m && rotation_error_deg(A, B) < deg;
-}
-
 // The fine stage, from the first stage's result `r`. r takes the chosen pose and the iterations and
 // time of the fine solves, but keeps its own score, fitness and Hessian, so the health checks
 // (score relative to recent sweeps, fitness, conditioning) judge one scale throughout.
@@ -32,7 +28,7 @@ void refine_fine(const NdtMap& fine_map, const std::vector<Eigen::Vector3d>& pts
                  const RegistrationSettings& fine, const RunConfig& c, RegistrationResult& r) {
   auto usable = [](const RegistrationResult& x) { return x.converged && x.num_correspondences * 2 > x.num_points; };
   auto near_10cm = [](const RegistrationResult& x, const Eigen::Isometry3d& T) {
-    return near_pose(x.T_target_source, T, 0.10, 1.0);
+    return poses_within(x.T_target_source, T, 0.10, 1.0);
   };
   const RegistrationResult f = align_ndt(fine_map, pts, r.T_target_source, fine);
   r.iterations += f.iterations;
@@ -41,7 +37,7 @@ void refine_fine(const NdtMap& fine_map, const std::vector<Eigen::Vector3d>& pts
   const RegistrationResult* take = f_taken ? &f : nullptr;
   const double check = c.ndt_fine_guess_check_m;
   RegistrationResult g;
-  if (check > 0.0 && (!take || !near_pose(r.T_target_source, T_guess, check, check * 10.0))) {
+  if (check > 0.0 && (!take || !poses_within(r.T_target_source, T_guess, check, check * 10.0))) {
     g = align_ndt(fine_map, pts, T_guess, fine);
     r.iterations += g.iterations;
     r.time_ms += g.time_ms;

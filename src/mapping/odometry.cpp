@@ -158,9 +158,7 @@ struct Odometry::Impl {
     const Eigen::Isometry3d& T = out.fine.T_target_source;
     HealthInput h{&out.fine, f.T_guess, T, T_prev, R_imu, score_reference()};
     out.flags = judge_registration(h, setup.config);
-    auto near = [&T](const Eigen::Isometry3d& A, double m, double deg) {
-      return translation_error_m(A, T) < m && rotation_error_deg(A, T) < deg;
-    };
+    auto near = [&T](const Eigen::Isometry3d& A, double m, double deg) { return poses_within(A, T, m, deg); };
     // Two resolutions from two starting points (the first attempt) agreeing: accepted as before.
     const bool agrees_with_first = out.fine.converged && near(f.reg.T_target_source, 0.03, 0.5);
     // The fine step may stop at the iteration cap oscillating around an NDT kink: it has settled
@@ -243,22 +241,18 @@ OdometryFrame Odometry::process(double t, double t_sweep, PointCloud body) {
 
   f.points_body = m.prepare(body, t, t_sweep, motion, dt, deskewed);
   f.reg = m.map.align(f.points_body, f.T_guess, prior, false);
-  // Optional re-deskew with the registered sweep-to-sweep motion, then re-register once more.
-  for (int it = 0; it < m.setup.config.deskew_iterations && m.setup.use_deskew; ++it) {
-    motion = m.T_prev.inverse() * f.reg.T_target_source;  // the motion the sweep is deskewed with
-    f.points_body = m.prepare(body, t, t_sweep, motion, dt, deskewed);
-    f.reg = m.map.align(f.points_body, f.reg.T_target_source, prior, false);
-  }
-  // When the registered sweep-to-sweep rotation is not the one the sweep was deskewed with (without
-  // the IMU the constant-velocity guess misses a turn by degrees), deskew again with it and register
-  // again, up to twice. Without the IMU: ATE 4.65 -> 2.21 cm (65 s walk), 7.64 -> 2.43 cm without
-  // initial_pose; with the IMU it hardly ever fires (BENCHMARK.md, session 12).
+  // Re-deskew with the registered sweep-to-sweep motion and re-register: deskew_iterations passes
+  // always, and up to two in all while the registered rotation is not the one the sweep was deskewed
+  // with (deskew_redo_deg; without the IMU the constant-velocity guess misses a turn by degrees).
+  // Without the IMU: ATE 4.65 -> 2.21 cm (65 s walk), 7.64 -> 2.43 cm without initial_pose; with
+  // the IMU it fired on 0-1 of 650 sweeps (BENCHMARK.md, session 12).
+  const int forced = m.setup.config.deskew_iterations;
   const double redo_deg = m.setup.config.deskew_redo_deg;
-  for (int it = 0; redo_deg > 0.0 && it < 2 && m.deskews(body); ++it) {
+  for (int it = 0; it < std::max(forced, 2) && m.deskews(body); ++it) {
     const Eigen::Isometry3d motion_est = m.T_prev.inverse() * f.reg.T_target_source;
-    if (rotation_error_deg(motion_est, motion) < redo_deg) break;
-    motion = motion_est;
-    f.points_body = m.prepare(body, t, t_sweep, motion_est, dt, deskewed);
+    if (it >= forced && !(redo_deg > 0.0 && rotation_error_deg(motion_est, motion) >= redo_deg)) break;
+    motion = motion_est;  // the motion the sweep is deskewed with
+    f.points_body = m.prepare(body, t, t_sweep, motion, dt, deskewed);
     f.reg = m.map.align(f.points_body, f.reg.T_target_source, prior, false);
   }
   if (m.first_body) {

@@ -8,13 +8,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-#include <utility>
 
 #include "wearmap/io/cloud_io.hpp"
+#include "wearmap/io/dataset.hpp"
 #include "wearmap/io/tum.hpp"
 
 namespace fs = std::filesystem;
@@ -226,37 +226,21 @@ TEST_F(PipelineCli, BadInputExitsWithOneLine) {
   c = sh("run " + dataset.string() + " --out " + (root / "o3").string() + " --mode sideways");
   EXPECT_EQ(c.code, 2) << c.out;
 }
-// The rig file with its initial_pose block removed (the map frame is then the first sweep's body
-// frame) or replaced by one moved by (dx, dy, dz) m and turned by dyaw deg.
-std::string rig_with_initial_pose(const fs::path& rig_file, bool keep,
-                                  const Eigen::Vector3d& d = Eigen::Vector3d::Zero(), double dyaw = 0) {
-  std::ifstream in(rig_file);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), out, line;
-  std::istringstream lines(text);
-  bool in_block = false;
-  double x = 0, y = 0, z = 0, roll = 0, pitch = 0, yaw = 0;
-  int found = 0;
-  while (std::getline(lines, line)) {
-    if (line.rfind("initial_pose:", 0) == 0) {
-      in_block = true;
-      continue;
-    }
-    if (in_block && line.rfind("  ", 0) == 0) {
-      found += std::sscanf(line.c_str(), " xyz: [%lf, %lf, %lf]", &x, &y, &z) == 3;
-      found += std::sscanf(line.c_str(), " rpy_deg: [%lf, %lf, %lf]", &roll, &pitch, &yaw) == 3;
-      continue;
-    }
-    in_block = false;
-    out += line + "\n";
+// The walk's rig with no initial_pose (the map frame is then the first sweep's body frame) or with
+// the initial pose moved by d (m) and turned by dyaw (deg) about the world's z axis.
+void write_rig_in_other_frame(const fs::path& rig_in, const fs::path& rig_out, bool keep,
+                              const Eigen::Vector3d& d = Eigen::Vector3d::Zero(), double dyaw_deg = 0) {
+  wearmap::Rig rig = wearmap::read_rig(rig_in);
+  ASSERT_TRUE(rig.initial_pose.has_value()) << rig_in;
+  if (!keep) {
+    rig.initial_pose.reset();
+  } else {
+    Eigen::Isometry3d T = *rig.initial_pose;
+    T.linear() = Eigen::AngleAxisd(dyaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix() * T.linear();
+    T.translation() += d;
+    rig.initial_pose = T;
   }
-  EXPECT_EQ(found, 2) << "initial_pose xyz and rpy_deg in " << rig_file;
-  if (keep) {
-    char block[256];
-    std::snprintf(block, sizeof block, "initial_pose:\n  xyz: [%.9g, %.9g, %.9g]\n  rpy_deg: [%.9g, %.9g, %.9g]\n",
-                  x + d.x(), y + d.y(), z + d.z(), roll, pitch, yaw + dyaw);
-    out += block;
-  }
-  return out;
+  wearmap::write_rig(rig_out, rig);
 }
 
 // Issue 5's accuracy target, end to end through the real CLI: scan-to-map + IMU with the default
@@ -267,7 +251,7 @@ std::string rig_with_initial_pose(const fs::path& rig_file, bool keep,
 // The same walk in two other map frames (the NDT grids lie elsewhere on the walls) must reach
 // ATE <= 1 cm too: without initial_pose (any real walk without control points) and moved by
 // (0.03, 0.82, 0.43) m and turned by 46.7 deg. Session 12's binary before its fixes: 1.81 and
-// 4.30 cm; after them 0.41 and 0.53 cm (BENCHMARK.md, session 12). The simulator's own frame has
+// 4.30 cm; after them 0.41 and 0.52 cm (BENCHMARK.md, session 12). The simulator's own frame has
 // its walls on voxel faces, where the first stage rarely goes wrong.
 TEST(AccuracyWalk, Walk100mScanToMapImu_AteAtMost2cm_ReferenceRmseAtMost1cm_AteAtMost1cmInOtherFrames) {
   const fs::path root = fs::temp_directory_path() / ("wearmap_accuracy_walk_" + std::to_string(::getpid()));
@@ -294,12 +278,10 @@ TEST(AccuracyWalk, Walk100mScanToMapImu_AteAtMost2cm_ReferenceRmseAtMost1cm_AteA
   EXPECT_LE(ref, 0.01) << "reference distances RMSE (m)";
   EXPECT_GE(checks, 8) << "every reference distance of the site measured";
 
-  const std::pair<const char*, std::string> frames[] = {
-      {"no initial_pose", rig_with_initial_pose(walk / "rig.yaml", false)},
-      {"moved and turned", rig_with_initial_pose(walk / "rig.yaml", true, {0.03, 0.82, 0.43}, 46.7)}};
-  for (const auto& [name, rig] : frames) {
+  for (const bool moved : {false, true}) {
+    const char* name = moved ? "moved and turned" : "no initial_pose";
     const fs::path rig_file = root / "rig_other.yaml", out2 = root / "run_other";
-    std::ofstream(rig_file) << rig;
+    write_rig_in_other_frame(walk / "rig.yaml", rig_file, moved, {0.03, 0.82, 0.43}, 46.7);
     const Cmd r = sh("run " + walk.string() + " --rig " + rig_file.string() + " --out " + out2.string() +
                      " --evaluate false --map-formats pcd --force");
     ASSERT_EQ(r.code, 0) << name << ": " << r.out;

@@ -27,6 +27,8 @@ Eigen::Isometry3d interpolate(const Eigen::Isometry3d& T0, const Eigen::Isometry
 double rotation_angle_rad(const Eigen::Matrix3d& R);  // angle of a rotation
 double translation_error_m(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B);  // |t(A^-1 B)|
 double rotation_error_deg(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B);   // angle(A^-1 B)
+// Both errors below the limits (m, deg): B is A, up to a tolerance.
+bool poses_within(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, double max_m, double max_deg);
 
 // Re-orthonormalizes the rotation part (after reading a 4x4 from text, say).
 Eigen::Isometry3d orthonormalized(const Eigen::Matrix4d& M);

@@ -23,8 +23,8 @@ struct RunConfig {
   double imu_fusion_time_constant_s = 1.0;
   std::string deskew = "auto";         // auto (on when points carry times) | on | off
   int deskew_iterations = 0;           // re-deskew with the registered motion + re-register passes
-  // Re-deskew + re-register (up to twice) when the registered rotation differs from the one the
-  // sweep was deskewed with by more than this (deg; 0 = off). Matters without the IMU.
+  // Re-deskew + re-register (up to two passes in all) while the registered rotation differs from
+  // the one the sweep was deskewed with by more than this (deg; 0 = off). Matters without the IMU.
   double deskew_redo_deg = 0.5;
   // Sweep preparation (body frame = rig.body_frame).
   double min_range_m = 1.0;            // drops points closer to the LiDAR than this
