@@ -36,6 +36,8 @@ icp_target_radius_m: 40.0
 # Output map
 map_voxel_m: 0.02
 map_formats: las,ply
+map_memory_mb: 256        # output map budget; past it the map is spilled to disk (0 = none)
+map_spill_dir: ""         # "" = the --out folder
 crs: ""                   # the world frame's CRS for map.las / map.ply, e.g. EPSG:25832 ("" = a local frame)
 # Evaluation (excluded from the registration timing)
 evaluate: true

@@ -118,6 +118,7 @@ cli::Runner setup(CLI::App& sub) {
     // (write_run_outputs_evaluating), not at the end of run_pipeline.
     RunOptions options = cli::progress_options("wearmap run");
     options.evaluate = false;
+    options.spill_dir = o->out;  // a map past map_memory_mb is spilled beside its outputs
     RunResult r;
     try {
       r = run_pipeline(rec, config, options);

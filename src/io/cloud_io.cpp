@@ -151,6 +151,10 @@ bool needs_double_xyz(const PointCloud& cloud) {
   return false;
 }
 
+bool needs_double_xyz(const Eigen::AlignedBox3d& b) {
+  return !b.isEmpty() && (b.min().cwiseAbs().maxCoeff() > 1e5 || b.max().cwiseAbs().maxCoeff() > 1e5);
+}
+
 std::vector<OutColumn> standard_columns(const PointCloud& cloud, NumType xyz_type) {
   using S = OutColumn::Src;
   std::vector<OutColumn> cols = {{"x", xyz_type, S::x}, {"y", xyz_type, S::y}, {"z", xyz_type, S::z}};
@@ -326,10 +330,18 @@ void write_cloud(const std::filesystem::path& path, const PointCloud& cloud, con
   }
   const std::string p = path.string();
   if (format == "pcd") return io::write_pcd(p, cloud, options);
-  if (format == "ply") return io::write_ply(p, cloud, options);
-  if (format == "las") return io::write_las(p, cloud, options);
+  if (format == "ply") return io::write_ply(p, ChunkedCloud::borrow(cloud), options);
+  if (format == "las") return io::write_las(p, ChunkedCloud::borrow(cloud), options);
   if (format == "kitti") return io::write_kitti(p, cloud, options);
   return io::write_text_cloud(p, cloud, options);
+}
+
+void write_cloud(const std::filesystem::path& path, const ChunkedCloud& cloud, const WriteOptions& options) {
+  if (cloud.in_memory()) return write_cloud(path, cloud.memory(), options);
+  const std::string format = format_from_extension(path);
+  if (format == "ply") return io::write_ply(path.string(), cloud, options);
+  if (format == "las") return io::write_las(path.string(), cloud, options);
+  write_cloud(path, cloud.load(), options);  // the other formats are written from a whole cloud
 }
 
 }  // namespace wearmap

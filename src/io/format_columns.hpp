@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "wearmap/core/point_cloud.hpp"
 
 namespace wearmap::io {
@@ -59,6 +61,7 @@ struct OutColumn {
 std::vector<OutColumn> standard_columns(const PointCloud& cloud, NumType xyz_type);
 // True when any |coordinate| > 1e5 m: float would lose more than ~4 mm there, so write doubles.
 bool needs_double_xyz(const PointCloud& cloud);
+bool needs_double_xyz(const Eigen::AlignedBox3d& bounds);  // the same from the cloud's bounds
 double column_value(const PointCloud& cloud, const OutColumn& c, size_t i);
 // Writes column c of all points: value i at base + i * stride (native little-endian).
 void encode_column(const PointCloud& cloud, const OutColumn& c, uint8_t* base, size_t stride);

@@ -14,10 +14,10 @@ PointCloud read_pcd(const std::string& path, std::string_view bytes, ReadStats& 
 void write_pcd(const std::string& path, const PointCloud& cloud, const WriteOptions& options);
 
 PointCloud read_ply(const std::string& path, std::string_view bytes, ReadStats& stats);
-void write_ply(const std::string& path, const PointCloud& cloud, const WriteOptions& options);
+void write_ply(const std::string& path, const ChunkedCloud& cloud, const WriteOptions& options);
 
 PointCloud read_las(const std::string& path, std::string_view bytes, ReadStats& stats);
-void write_las(const std::string& path, const PointCloud& cloud, const WriteOptions& options);
+void write_las(const std::string& path, const ChunkedCloud& cloud, const WriteOptions& options);
 
 PointCloud read_kitti(const std::string& path, std::string_view bytes, ReadStats& stats);
 void write_kitti(const std::string& path, const PointCloud& cloud, const WriteOptions& options);

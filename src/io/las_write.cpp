@@ -7,7 +7,8 @@
 // red / green / blue when present, else 0.
 // Streamed: the records are encoded into a buffer of kChunkPoints and written chunk by chunk, the
 // header (its bounds are those of the stored values) is written last over the placeholder, so a
-// map of millions of points needs no whole-file copy in memory.
+// map of millions of points needs no whole-file copy in memory; a ChunkedCloud on disk is read
+// chunk by chunk (the offset comes from its bounds).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -39,7 +40,7 @@ uint16_t u16_clamped(double v) {
 }
 }  // namespace
 
-void write_las(const std::string& path, const PointCloud& cloud, const WriteOptions& options) {
+void write_las(const std::string& path, const ChunkedCloud& cloud, const WriteOptions& options) {
   const int format = options.las_point_format;
   if (format != 1 && format != 3 && format != 6 && format != 7)
     throw usage_error("las_point_format", "LAS point format " + std::to_string(format) + " is not 1, 3, 6 or 7");
@@ -62,14 +63,11 @@ void write_las(const std::string& path, const PointCloud& cloud, const WriteOpti
   if (options.las_offset) {
     offset = *options.las_offset;
   } else if (n > 0) {
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-    for (const auto& p : cloud.xyz) lo = lo.cwiseMin(p);
-    offset = lo.array().floor().matrix();
+    offset = cloud.bounds().min().array().floor().matrix();
     if (!offset.allFinite()) throw Error(path, "cloud has non-finite coordinates");
   }
 
   const las::Layout L = las::layout(format);
-  const ExtraField* rgb[3] = {cloud.find_extra("red"), cloud.find_extra("green"), cloud.find_extra("blue")};
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   AtomicFile file(path);
   std::ostream& os = file.stream();
@@ -78,33 +76,39 @@ void write_las(const std::string& path, const PointCloud& cloud, const WriteOpti
   // Zeroed once: every chunk writes the same fields of its records, the unused ones (classification,
   // ...) stay 0 (was a fill of the whole chunk per chunk: 160 MB of stores for the 65 s walk's map).
   std::vector<uint8_t> chunk(std::min(n, kChunkPoints) * rec, uint8_t{0});
-  for (size_t c0 = 0; c0 < n; c0 += kChunkPoints) {
-    const size_t c1 = std::min(n, c0 + kChunkPoints);
-    for (size_t i = c0; i < c1; ++i) {
-      uint8_t* r = chunk.data() + (i - c0) * rec;
-      for (int k = 0; k < 3; ++k) {
-        const double q = round_half_away((cloud.xyz[i][k] - offset[k]) / scale);
-        if (!(q >= std::numeric_limits<int32_t>::min() && q <= std::numeric_limits<int32_t>::max()))
-          throw Error(path, "point " + std::to_string(i) + ": coordinate " + std::to_string(cloud.xyz[i][k]) +
-                                " does not fit a LAS int32 with scale " + std::to_string(scale) + " and offset " +
-                                std::to_string(offset[k]) + " (use a larger scale or another offset)");
-        put_rec(r, 4 * k, static_cast<int32_t>(q));
-        const double stored = q * scale + offset[k];  // the header bounds describe the stored values
-        lo[k] = std::min(lo[k], stored);
-        hi[k] = std::max(hi[k], stored);
+  size_t base = 0;  // index of the source chunk's first point
+  cloud.for_each_chunk([&](const PointCloud& part) {
+    const ExtraField* rgb[3] = {part.find_extra("red"), part.find_extra("green"), part.find_extra("blue")};
+    const size_t m = part.size();
+    for (size_t c0 = 0; c0 < m; c0 += kChunkPoints) {
+      const size_t c1 = std::min(m, c0 + kChunkPoints);
+      for (size_t i = c0; i < c1; ++i) {
+        uint8_t* r = chunk.data() + (i - c0) * rec;
+        for (int k = 0; k < 3; ++k) {
+          const double q = round_half_away((part.xyz[i][k] - offset[k]) / scale);
+          if (!(q >= std::numeric_limits<int32_t>::min() && q <= std::numeric_limits<int32_t>::max()))
+            throw Error(path, "point " + std::to_string(base + i) + ": coordinate " + std::to_string(part.xyz[i][k]) +
+                                  " does not fit a LAS int32 with scale " + std::to_string(scale) + " and offset " +
+                                  std::to_string(offset[k]) + " (use a larger scale or another offset)");
+          put_rec(r, 4 * k, static_cast<int32_t>(q));
+          const double stored = q * scale + offset[k];  // the header bounds describe the stored values
+          lo[k] = std::min(lo[k], stored);
+          hi[k] = std::max(hi[k], stored);
+        }
+        put_rec(r, L.intensity, part.has_intensity() ? u16_clamped(part.intensity[i]) : uint16_t{0});
+        if (v14) put_rec(r, 14, uint8_t{0x11});  // return 1 of 1 (4 bits each)
+        else put_rec(r, 14, uint8_t{0x09});      // return 1 of 1 (3 bits each)
+        const uint16_t source = part.has_sweep() ? static_cast<uint16_t>(std::min<uint32_t>(part.sweep[i], 65535)) : 0;
+        put_rec(r, L.point_source, source);
+        put_rec(r, static_cast<size_t>(L.gps_time), part.has_time() ? part.time[i] : 0.0);
+        if (L.rgb >= 0)
+          for (int c = 0; c < 3; ++c)
+            put_rec(r, static_cast<size_t>(L.rgb + 2 * c), rgb[c] ? u16_clamped(rgb[c]->values[i]) : uint16_t{0});
       }
-      put_rec(r, L.intensity, cloud.has_intensity() ? u16_clamped(cloud.intensity[i]) : uint16_t{0});
-      if (v14) put_rec(r, 14, uint8_t{0x11});  // return 1 of 1 (4 bits each)
-      else put_rec(r, 14, uint8_t{0x09});      // return 1 of 1 (3 bits each)
-      const uint16_t source = cloud.has_sweep() ? static_cast<uint16_t>(std::min<uint32_t>(cloud.sweep[i], 65535)) : 0;
-      put_rec(r, L.point_source, source);
-      put_rec(r, static_cast<size_t>(L.gps_time), cloud.has_time() ? cloud.time[i] : 0.0);
-      if (L.rgb >= 0)
-        for (int c = 0; c < 3; ++c)
-          put_rec(r, static_cast<size_t>(L.rgb + 2 * c), rgb[c] ? u16_clamped(rgb[c]->values[i]) : uint16_t{0});
+      os.write(reinterpret_cast<const char*>(chunk.data()), static_cast<std::streamsize>((c1 - c0) * rec));
     }
-    os.write(reinterpret_cast<const char*>(chunk.data()), static_cast<std::streamsize>((c1 - c0) * rec));
-  }
+    base += m;
+  });
   if (n == 0) lo = hi = Eigen::Vector3d::Zero();
 
   std::memcpy(out.data(), "LASF", 4);

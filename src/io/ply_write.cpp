@@ -1,7 +1,7 @@
 // PLY writer: the standard header CloudCompare / MeshLab / Open3D read ('element vertex N',
 // 'property float x' or double), body binary_little_endian (default) or ascii.
 // Streamed: the body is encoded kChunkPoints at a time and written as it goes (no whole-file copy
-// of a multi-million-point map in memory).
+// of a multi-million-point map in memory); a ChunkedCloud on disk is read chunk by chunk.
 #include <algorithm>
 
 #include "format_columns.hpp"
@@ -38,13 +38,13 @@ void slice(const PointCloud& c, size_t b, size_t e, PointCloud& dst) {
 }
 }  // namespace
 
-void write_ply(const std::string& path, const PointCloud& cloud, const WriteOptions& options) {
+void write_ply(const std::string& path, const ChunkedCloud& cloud, const WriteOptions& options) {
   std::string enc = options.encoding.empty() ? "binary_little_endian" : options.encoding;
   if (enc == "binary") enc = "binary_little_endian";
   if (enc != "ascii" && enc != "binary_little_endian")
     throw usage_error("--encoding", "PLY encoding '" + enc + "' is not ascii or binary_little_endian");
-  const bool f8 = options.xyz_double || needs_double_xyz(cloud);
-  std::vector<OutColumn> cols = standard_columns(cloud, f8 ? NumType::f64 : NumType::f32);
+  const bool f8 = options.xyz_double || needs_double_xyz(cloud.bounds());
+  std::vector<OutColumn> cols = standard_columns(cloud.prototype(), f8 ? NumType::f64 : NumType::f32);
   for (auto& c : cols)
     if (c.packed_bits) c.type = NumType::u32;  // PLY has no packed-float convention: plain uint
   const size_t n = cloud.size();
@@ -64,27 +64,30 @@ void write_ply(const std::string& path, const PointCloud& cloud, const WriteOpti
   const auto flush = [&os](const std::string& bytes) { os.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); };
   flush(out);
   out.clear();
-  if (enc == "ascii") {
-    for (size_t i = 0; i < n; ++i) {
-      if (i % kChunkPoints == 0) flush(out), out.clear();
-      for (size_t k = 0; k < cols.size(); ++k) {
-        if (k) out += ' ';
-        append_number(out, column_value(cloud, cols[k], i), cols[k].type);
+  PointCloud part;
+  std::vector<uint8_t> body;
+  cloud.for_each_chunk([&](const PointCloud& chunk) {
+    const size_t m = chunk.size();
+    if (enc == "ascii") {
+      for (size_t i = 0; i < m; ++i) {
+        if (i % kChunkPoints == 0) flush(out), out.clear();
+        for (size_t k = 0; k < cols.size(); ++k) {
+          if (k) out += ' ';
+          append_number(out, column_value(chunk, cols[k], i), cols[k].type);
+        }
+        out += '\n';
       }
-      out += '\n';
+      flush(out), out.clear();
+      return;
     }
-    if (n > 0) flush(out);
-  } else {
-    PointCloud part;
-    std::vector<uint8_t> body;
-    for (size_t b = 0; b < n; b += kChunkPoints) {
-      const size_t e = std::min(n, b + kChunkPoints);
-      slice(cloud, b, e, part);
+    for (size_t b = 0; b < m; b += kChunkPoints) {
+      const size_t e = std::min(m, b + kChunkPoints);
+      slice(chunk, b, e, part);
       body.resize((e - b) * rec);
       for (size_t k = 0; k < cols.size(); ++k) encode_column(part, cols[k], body.data() + offsets[k], rec);
       os.write(reinterpret_cast<const char*>(body.data()), static_cast<std::streamsize>(body.size()));
     }
-  }
+  });
   file.commit();
 }
 

@@ -94,6 +94,7 @@ std::vector<CompareRow> run_compare(const std::function<Recording()>& open, cons
     Recording rec = rows.empty() ? std::move(probe) : open();
     RunOptions case_options = options;
     case_options.evaluate = false;  // evaluated beside the writers
+    if (case_options.spill_dir.empty()) case_options.spill_dir = out;
     RunResult r = run_pipeline(rec, c, case_options);
     const fs::path dir = out / cs.name;
     prepare_output_dir(dir, true);

@@ -47,6 +47,8 @@ void visit_fields(Config& c, Visitor&& v) {
   v("icp_target_radius_m", c.icp_target_radius_m);
   v("map_voxel_m", c.map_voxel_m);
   v("map_formats", c.map_formats);
+  v("map_memory_mb", c.map_memory_mb);
+  v("map_spill_dir", c.map_spill_dir);
   v("crs", c.crs);
   v("evaluate", c.evaluate);
   v("eval_voxel_m", c.eval_voxel_m);
@@ -165,6 +167,8 @@ void validate(const RunConfig& c) {
   if (c.min_range_m < 0 || c.max_range_m <= c.min_range_m) throw usage_error("max_range_m", "must exceed min_range_m >= 0");
   if (!(c.imu_fusion_time_constant_s >= 0.0 && std::isfinite(c.imu_fusion_time_constant_s)))
     throw usage_error("imu_fusion_time_constant_s", "must be >= 0 s (0 = the reported orientations)");
+  if (!(c.map_memory_mb >= 0.0 && std::isfinite(c.map_memory_mb)))
+    throw usage_error("map_memory_mb", "must be >= 0 MiB (0 = no budget)");
   if (c.local_map_radius_m < 0) throw usage_error("local_map_radius_m", "must be >= 0");
   if (!(c.ndt_fine_resolution_m >= 0.0)) throw usage_error("ndt_fine_resolution_m", "must be >= 0 (0 = off)");
   if (c.ndt_neighbors != 1 && c.ndt_neighbors != 7 && c.ndt_neighbors != 27)

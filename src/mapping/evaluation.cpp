@@ -134,6 +134,22 @@ BoxPoints reference_box_points(const PointCloud& map, const std::vector<Referenc
   return out;
 }
 
+// reference_box_points of a map that may be on disk: each chunk's box points, appended box by box
+// (the same lists as of the whole map: a chunk is a contiguous range of the map's order).
+BoxPoints reference_box_points(const ChunkedCloud& map, const std::vector<ReferenceDistance>& refs,
+                               const Eigen::Isometry3d& T_dst_map, int threads) {
+  if (map.in_memory()) return reference_box_points(map.memory(), refs, T_dst_map, threads);
+  std::vector<std::vector<Eigen::Vector3d>> boxes(2 * refs.size());
+  map.for_each_chunk([&](const PointCloud& chunk) {
+    const BoxPoints part = reference_box_points(chunk, refs, T_dst_map, threads);
+    for (size_t k = 0; k < boxes.size(); ++k) boxes[k].insert(boxes[k].end(), part.of(k).begin(), part.of(k).end());
+  });
+  BoxPoints out;
+  out.begin.push_back(0);
+  for (const auto& b : boxes) out.points.insert(out.points.end(), b.begin(), b.end()), out.begin.push_back(out.points.size());
+  return out;
+}
+
 // The checks of the reference distances, refs[i] from boxes 2 i and 2 i + 1, the refs shared out
 // over `threads` threads (each check on its own: the same results in the same order).
 std::vector<ReferenceCheck> reference_checks(const BoxPoints& bp, const std::vector<ReferenceDistance>& refs, int threads) {

@@ -11,6 +11,7 @@
 // 2 x 2 x 2 brick in one group so a voxel's neighbours are found in a line already fetched: the
 // bricks' clusters made the linear-probe runs long at load 3/4, the merge 2x slower in bench_map.)
 #include <cstdint>
+#include <cstring>
 #include <utility>
 
 #include "voxel_hash.hpp"
@@ -70,6 +71,11 @@ class MapTable {
   }
 
   size_t size() const { return size_; }
+  // Empties the table, keeping its memory (a spilled map refills it: no fresh pages to clear again).
+  void clear() {
+    if (cap_) std::memset(entries_, 0, cap_ * sizeof(uint64_t));
+    size_ = 0;
+  }
   size_t memory_bytes() const { return cap_ * sizeof(uint64_t) + next_committed_; }
 
  private:

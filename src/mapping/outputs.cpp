@@ -42,6 +42,10 @@ bool prepare_output_dir(const fs::path& out, bool force) {
 }
 
 void write_cloud_atomic(const fs::path& path, const PointCloud& cloud, const WriteOptions& options) {
+  write_cloud_atomic(path, ChunkedCloud::borrow(cloud), options);
+}
+
+void write_cloud_atomic(const fs::path& path, const ChunkedCloud& cloud, const WriteOptions& options) {
   const fs::path tmp = path.parent_path() / (".tmp-" + path.stem().string() + path.extension().string());
   try {
     write_cloud(tmp, cloud, options);
@@ -117,7 +121,8 @@ std::string summary_json(const RunResult& r) {
                  {"process_wall_s", s.process_wall_s}, {"process_cpu_s", s.process_cpu_s},
                  {"realtime_factor_process", s.recording_s / s.process_wall_s}};
   j["memory"] = {{"peak_rss_mb", s.peak_rss_mb}, {"ndt_voxels", s.ndt_voxels}, {"ndt_memory_mb", s.ndt_memory_mb},
-                 {"output_map_memory_mb", s.output_map_memory_mb}, {"eval_memory_mb", s.eval_memory_mb}};
+                 {"output_map_memory_mb", s.output_map_memory_mb}, {"eval_memory_mb", s.eval_memory_mb},
+                 {"map_spills", s.map_spills}, {"map_spilled_mb", s.map_spilled_mb}};
   j["map_points"] = s.map_points;
   const RunEvaluation& e = r.evaluation;
   if (e.has_groundtruth) {

@@ -88,6 +88,18 @@ void summarize(RunResult& r) {
   if (n_prev) s.avg_rmse_prev_m = sum_prev / n_prev;
 }
 
+// The folder a spilled output map goes to: map_spill_dir, else the caller's (--out), else the
+// system's temp folder. Tried at the start: a walk must not fail at its end for want of it.
+std::filesystem::path spill_dir(const RunConfig& c, const RunOptions& o) {
+  const std::filesystem::path d = !c.map_spill_dir.empty() ? std::filesystem::path(c.map_spill_dir)
+                                  : !o.spill_dir.empty()   ? o.spill_dir
+                                                           : std::filesystem::temp_directory_path();
+  std::error_code ec;
+  if (!std::filesystem::is_directory(d, ec)) throw usage_error("map_spill_dir", "'" + d.string() + "' is not a folder");
+  ::close(open_unnamed_file(d));
+  return d;
+}
+
 }  // namespace
 
 double process_peak_rss_mb() {
@@ -275,6 +287,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       t_sweep0 = sweep.t_sweep;
       // Beside the registration the back end is one thread; alone it may use them all.
       backend.emplace(c, use_deskew, threaded ? 1 : c.num_threads, use_imu ? &imu : nullptr);
+      if (c.map_memory_mb > 0) backend->set_map_spill(spill_dir(c, options), static_cast<size_t>(c.map_memory_mb * 1048576.0));
       if (threaded) start_stages(&*backend);
     }
     const double t_ref = sweep.t_ref;
@@ -332,6 +345,8 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
   backend->finish(std::move(last));
   r.stats.secondary_skipped = backend->secondary_dropped();
   r.stats.output_map_memory_mb = backend->map_memory_bytes() / 1048576.0;
+  r.stats.map_spills = backend->map_spills();
+  r.stats.map_spilled_mb = backend->map_spilled_bytes() / 1048576.0;
   r.stats.eval_memory_mb = backend->evaluation_memory_bytes() / 1048576.0;
   // The voxel map is freed as the cloud is made (they are not both kept), already moved by the
   // anchor correction (the map is the run's largest object: no second pass over it).

@@ -36,8 +36,7 @@ std::vector<std::function<void()>> run_report_view_tasks(const RunResult& r, con
     o.view = View::Top;
     o.trajectory = &r.trajectory;
     // The cut is drawn in place (no copy of the points below it); nothing below: the whole map.
-    if (std::any_of(r.map.xyz.begin(), r.map.xyz.end(), [z_cut](const Eigen::Vector3d& p) { return p.z() <= z_cut; }))
-      o.max_z = z_cut;
+    if (r.map.bounds().min().z() <= z_cut) o.max_z = z_cut;
     render_png(out / "map_top.png", r.map, o);
   };
   auto side = [&r, out] {

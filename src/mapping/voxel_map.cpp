@@ -10,76 +10,9 @@
 #include <thread>
 #include <type_traits>
 
-#include "map_table.hpp"
-#include "voxel_hash.hpp"
+#include "centroid_map_impl.hpp"
 
 namespace wearmap {
-namespace {
-
-using detail::KeyPacker;
-
-// One voxel of the output map, 32 bytes: half a cache line, never two (the chunks are 2 MB-aligned).
-// Array of structs on purpose: points land in random voxels, and one record per voxel is one cache
-// line touched per point (a struct of arrays would touch five). The centroid is accumulated as float
-// offsets from the voxel centre: |offset| <= voxel/2 (1 cm at 2 cm), so float's 24-bit mantissa keeps
-// it to well below a micrometre even over thousands of points.
-// The key is not stored: hash = mix64(key) is, its low 32 bits here (to confirm a fingerprint match
-// of the table), its top 32 bits (the table's fingerprint) in an array beside the records, only
-// written and read at the output (mix64 is a bijection: detail::unmix64). The first sweep is not
-// stored either: records are appended in insertion order, so it is the sweep of the add() whose range
-// of new slots holds the record (Impl::sweep_starts). (Session 6's 40-byte record held both: 2.4
-// cache lines per distinct voxel, 209 MB of fresh memory on the 65 s walk.)
-struct Acc {
-  uint32_t hash_lo = 0;
-  uint32_t count = 0;
-  double time_sum = 0.0;
-  float offset_sum[3] = {0.0f, 0.0f, 0.0f};
-  float intensity_sum = 0.0f;
-};
-static_assert(sizeof(Acc) == 32 && std::is_trivially_copyable_v<Acc>);
-
-}  // namespace
-
-// Records in chunks (huge pages, zero-filled: a zero record is an empty voxel): no copy of the
-// whole map when it grows, at most one chunk of slack. A chunk must be >= 4 MB to be mmap'ed
-// (ZeroedBuffer): with 40-byte records at 4 MB / 40 * 40 = 4 MB - 24 bytes the chunks were calloc'ed
-// from the map thread's arena, got no huge pages and were not given back while take_cloud() filled
-// the cloud (the 65 s walk's peak: 497 -> 434 MiB with 8 MB chunks, same output).
-// Each chunk: kChunk records (16 MB, 2 MB-aligned) then the kChunk hash tops (2 MB): 9 huge pages,
-// none half used (8 MB + 1 MB chunks zeroed 10 MB each).
-constexpr uint32_t kChunk = (uint32_t{16} << 20) / sizeof(Acc);
-constexpr size_t kChunkBytes = size_t{kChunk} * (sizeof(Acc) + sizeof(uint32_t));
-static_assert(size_t{kChunk} * sizeof(Acc) >= (size_t{4} << 20), "chunks must take ZeroedBuffer's mmap path");
-
-struct CentroidVoxelMap::Impl {
-  explicit Impl(double voxel) : voxel_m(voxel), batcher(voxel) { packer.inv = 1.0 / voxel; }
-  double voxel_m;
-  KeyPacker packer;
-  detail::MapTable index{75};  // key -> slot (insertion order); load <= 3/4 (session 4: the 650 s peak)
-  std::vector<detail::ZeroedBuffer> chunks;
-  size_t count = 0;
-  bool has_intensity = false;
-  CentroidVoxelMap::Batcher batcher;  // add(points): the hashes and offsets of the points being added
-  CentroidVoxelMap::Batch batch;
-  // (first slot, sweep) of each add() that appended records with a new sweep index, in slot order.
-  std::vector<std::pair<uint32_t, uint32_t>> sweep_starts;
-
-  Acc& acc(uint32_t slot) { return static_cast<Acc*>(chunks[slot / kChunk].data())[slot % kChunk]; }
-  const Acc& acc(uint32_t slot) const { return static_cast<const Acc*>(chunks[slot / kChunk].data())[slot % kChunk]; }
-  static uint32_t* hash_tops(const detail::ZeroedBuffer& chunk) {
-    return reinterpret_cast<uint32_t*>(static_cast<char*>(chunk.data()) + size_t{kChunk} * sizeof(Acc));
-  }
-  void append(uint64_t hash) {
-    if (count % kChunk == 0) chunks.emplace_back(kChunkBytes);
-    const uint32_t slot = static_cast<uint32_t>(count++);
-    acc(slot).hash_lo = static_cast<uint32_t>(hash);
-    hash_tops(chunks[slot / kChunk])[slot % kChunk] = static_cast<uint32_t>(hash >> 32);
-  }
-  void prefetch_record(uint32_t slot) const { __builtin_prefetch(&acc(slot)); }
-  // add(): the batch's hashes and offsets, the points' attributes (one per point; intensity may be empty).
-  void merge(const Batch& batch, const std::vector<float>& intensity, const std::vector<double>& time_s,
-             uint32_t sweep);
-};
 
 CentroidVoxelMap::CentroidVoxelMap(double voxel_m) : impl_(std::make_unique<Impl>(voxel_m)) {}
 CentroidVoxelMap::~CentroidVoxelMap() = default;
@@ -130,6 +63,7 @@ void CentroidVoxelMap::Impl::merge(const Batch& batch, const std::vector<float>&
   else if (*m.packer.origin != batch.origin)
     throw std::invalid_argument("CentroidVoxelMap::add: a batch from another Batcher (key origin differs)");
   if (!intensity.empty()) m.has_intensity = true;
+  if (m.spill && m.spill->due(m.count, m.chunks.size() * kChunkBytes + m.index.memory_bytes())) m.spill_all();
   m.index.reserve(m.index.size() + n);
   if (m.sweep_starts.empty() || m.sweep_starts.back().second != sweep)
     m.sweep_starts.emplace_back(static_cast<uint32_t>(m.count), sweep);
@@ -242,7 +176,7 @@ PointCloud CentroidVoxelMap::cloud() const {
   const Impl& m = *impl_;
   PointCloud out = cloud_for(m.count, m.has_intensity);
   AttributeFiller attributes(m.sweep_starts, m.has_intensity);
-  for (size_t c = 0; c < m.chunks.size(); ++c) {
+  for (size_t c = 0; c < m.used_chunks(); ++c) {
     const Acc* accs = static_cast<const Acc*>(m.chunks[c].data());
     const size_t n = std::min<size_t>(kChunk, m.count - c * kChunk);
     chunk_positions(m.packer, accs, Impl::hash_tops(m.chunks[c]), n, nullptr, out.xyz.data() + c * kChunk);
@@ -262,7 +196,8 @@ PointCloud CentroidVoxelMap::take_cloud(int num_threads, const Eigen::Isometry3d
   detail::advise_huge_pages(out.time.data(), out.time.capacity() * sizeof(double));
   detail::advise_huge_pages(out.sweep.data(), out.sweep.capacity() * sizeof(uint32_t));
   detail::advise_huge_pages(out.intensity.data(), out.intensity.capacity() * sizeof(float));
-  const size_t n_chunks = m.chunks.size();
+  const size_t n_chunks = m.used_chunks();
+  m.chunks.resize(n_chunks);  // chunks kept after a spill and not refilled hold nothing
   const auto records = [&m](size_t c) { return std::min<size_t>(kChunk, m.count - c * kChunk); };
   const auto positions = [&](size_t c) {
     chunk_positions(m.packer, static_cast<const Acc*>(m.chunks[c].data()), Impl::hash_tops(m.chunks[c]), records(c),

@@ -143,15 +143,18 @@ void draw_legend(Raster& img, const RenderInfo& info, bool metres, Rgb ink) {
 }  // namespace
 
 RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud, const RenderOptions& o) {
+  cloud.check_consistent();
+  return render_png(path, ChunkedCloud::borrow(cloud), o);
+}
+
+RenderInfo render_png(const std::filesystem::path& path, const ChunkedCloud& chunks, const RenderOptions& o) {
   if (o.max_size_px < 100) throw usage_error("render", "max_size_px must be >= 100, got " + std::to_string(o.max_size_px));
   if (!(o.pixel_m >= 0.0)) throw usage_error("render", "pixel_m must be >= 0");
-  cloud.check_consistent();
-  check_colour_attribute(cloud, o.color);  // before anything is allocated
+  check_colour_attribute(chunks.prototype(), o.color);  // before anything is allocated
   const bool top = o.view == View::Top;
   auto uv = [top](const Eigen::Vector3d& p) { return Eigen::Vector2d(p.x(), top ? p.y() : p.z()); };
   const bool cut = o.max_z < std::numeric_limits<double>::infinity();
   const auto in_cut = [cut, &o](const Eigen::Vector3d& p) { return !cut || p.z() <= o.max_z; };
-  const size_t n = cloud.size();
 
   // Pass 1 over the points: the histogram of the colour values (points in the cut) and the bounds
   // of the points drawn (finite, in the cut).
@@ -160,16 +163,18 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   const auto depth_of = [top](const Eigen::Vector3d& p) { return top ? p.z() : -p.y(); };
   double depth_ref = std::numeric_limits<double>::infinity(), value_ref = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d& p = cloud.xyz[i];
-    if (!in_cut(p)) continue;
-    const double x = colour_value(cloud, o.color, i);
-    if (std::isfinite(x)) {
-      if (count == 0) value_ref = x;
-      ++hist[sortable_bits(x) >> kBinShift], ++count;
+  chunks.for_each_chunk([&](const PointCloud& cloud) {
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      const Eigen::Vector3d& p = cloud.xyz[i];
+      if (!in_cut(p)) continue;
+      const double x = colour_value(cloud, o.color, i);
+      if (std::isfinite(x)) {
+        if (count == 0) value_ref = x;
+        ++hist[sortable_bits(x) >> kBinShift], ++count;
+      }
+      if (p.allFinite()) lo = lo.cwiseMin(uv(p)), hi = hi.cwiseMax(uv(p)), depth_ref = std::min(depth_ref, depth_of(p));
     }
-    if (p.allFinite()) lo = lo.cwiseMin(uv(p)), hi = hi.cwiseMax(uv(p)), depth_ref = std::min(depth_ref, depth_of(p));
-  }
+  });
   if (top && o.trajectory)
     for (const auto& s : o.trajectory->poses()) lo = lo.cwiseMin(uv(s.T.translation())), hi = hi.cwiseMax(uv(s.T.translation()));
   if (!lo.allFinite()) lo.setZero(), hi.setOnes();  // nothing to draw: an empty frame
@@ -201,33 +206,36 @@ RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud
   constexpr size_t kBlock = 32;
   size_t pix[kBlock];
   float dep[kBlock], val[kBlock];
-  for (size_t b = 0; b < n; b += kBlock) {
-    const size_t e = std::min(n, b + kBlock);
-    size_t used = 0;
-    for (size_t i = b; i < e; ++i) {
-      const Eigen::Vector3d& p = cloud.xyz[i];
-      if (!in_cut(p)) continue;
-      const double x = colour_value(cloud, o.color, i);
-      if (count && std::isfinite(x)) {
-        const uint64_t k = sortable_bits(x) >> kBinShift;
-        if (k == bins.lo_bin) bins.lo_values.push_back(x);
-        if (k == bins.hi_bin) bins.hi_values.push_back(x);
+  chunks.for_each_chunk([&](const PointCloud& cloud) {
+    const size_t n = cloud.size();
+    for (size_t b = 0; b < n; b += kBlock) {
+      const size_t e = std::min(n, b + kBlock);
+      size_t used = 0;
+      for (size_t i = b; i < e; ++i) {
+        const Eigen::Vector3d& p = cloud.xyz[i];
+        if (!in_cut(p)) continue;
+        const double x = colour_value(cloud, o.color, i);
+        if (count && std::isfinite(x)) {
+          const uint64_t k = sortable_bits(x) >> kBinShift;
+          if (k == bins.lo_bin) bins.lo_values.push_back(x);
+          if (k == bins.hi_bin) bins.hi_values.push_back(x);
+        }
+        if (!p.allFinite()) continue;
+        const Eigen::Vector2d q = uv(p);
+        const int c = std::min(cols - 1, int((q.x() - lo.x()) / info.pixel_m));
+        const int r = rows - 1 - std::min(rows - 1, int((q.y() - lo.y()) / info.pixel_m));
+        pix[used] = size_t(r) * size_t(cols) + size_t(c);
+        dep[used] = static_cast<float>(depth_of(p) - depth_ref);
+        val[used] = static_cast<float>(x - value_ref);
+        __builtin_prefetch(&cells[pix[used]], 1);
+        ++used;
       }
-      if (!p.allFinite()) continue;
-      const Eigen::Vector2d q = uv(p);
-      const int c = std::min(cols - 1, int((q.x() - lo.x()) / info.pixel_m));
-      const int r = rows - 1 - std::min(rows - 1, int((q.y() - lo.y()) / info.pixel_m));
-      pix[used] = size_t(r) * size_t(cols) + size_t(c);
-      dep[used] = static_cast<float>(depth_of(p) - depth_ref);
-      val[used] = static_cast<float>(x - value_ref);
-      __builtin_prefetch(&cells[pix[used]], 1);
-      ++used;
+      for (size_t j = 0; j < used; ++j) {
+        DepthCell& cell = cells[pix[j]];
+        if (dep[j] > cell.depth) cell = {dep[j], val[j]};
+      }
     }
-    for (size_t j = 0; j < used; ++j) {
-      DepthCell& cell = cells[pix[j]];
-      if (dep[j] > cell.depth) cell = {dep[j], val[j]};
-    }
-  }
+  });
   if (count) {
     std::nth_element(bins.lo_values.begin(), bins.lo_values.begin() + long(bins.lo_rank), bins.lo_values.end());
     std::nth_element(bins.hi_values.begin(), bins.hi_values.begin() + long(bins.hi_rank), bins.hi_values.end());

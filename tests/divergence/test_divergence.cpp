@@ -59,7 +59,7 @@ void expect_map_correct(const RunResult& r, const wearmap::sim::Site& site, doub
     EXPECT_LT(std::abs(c.error_m), ref_m) << c.name << ": reference-distance error (m)";
   }
   EXPECT_GE(judged, min_refs) << "fitted references named '" << prefix << "...'";
-  EXPECT_EQ(points_outside(r.map, site, 0.5), 0u) << "map points outside the (closed) building";
+  EXPECT_EQ(points_outside(r.map.load(), site, 0.5), 0u) << "map points outside the (closed) building";
 }
 
 // The 8 s walks stay in lecture room R1 and see the corridor only through its back door: the

@@ -6,13 +6,19 @@
 
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 #include <thread>
 #include <unordered_map>
 
+#include <unistd.h>
+
 #include "../../src/mapping/map_table.hpp"
 #include "../../src/mapping/voxel_hash.hpp"
+#include "wearmap/io/cloud_io.hpp"
 #include "wearmap/mapping/voxel_map.hpp"
 #include "wearmap/preprocess/filters.hpp"
 
@@ -276,5 +282,95 @@ TEST(OutputMap, TakeCloudOnTwoThreadsAndMovedIsBitIdentical) {
       EXPECT_TRUE(t.time == want.time && t.sweep == want.sweep && t.intensity == want.intensity) << threads;
       EXPECT_EQ(map.size(), 0u);
     }
+  }
+}
+
+// Under a memory budget the map goes to disk and is merged there after the walk (issue #5's memory
+// target). A budget of 1 byte spills after the first batch and then whenever the map holds as many voxels, so most voxels of the walk (which
+// goes up and down a corridor) is merged from several records: against the per-voxel reference,
+// centroids within 1e-6 m, mean times within 1e-5 s (sums of ~1.7e9 s in another order), the same
+// first sweep; within each of the 64 buckets the voxels in the order of their first point.
+TEST(OutputMap, SpilledToDiskUnderABudgetMergesToTheSameVoxels) {
+  const double voxel = 0.02;
+  const std::vector<Batch> batches = walk(1, 40, 20000);
+  const std::map<Key, Ref> ref = reference(batches, voxel);
+  const Eigen::Vector3d origin = batches[0].xyz[0];
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.1, 0.2, 1.0).normalized()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(-612000.0, -5123000.0, 3.5);
+  const Eigen::Isometry3d* moves[] = {nullptr, &T};
+  for (const Eigen::Isometry3d* move : moves) {
+    CentroidVoxelMap map(voxel);
+    map.set_spill(std::filesystem::temp_directory_path(), 1);
+    for (const Batch& b : batches) map.add(b.xyz, b.intensity, b.time, b.sweep);
+    // At the first spill the map holds one batch's voxels; it spills again whenever it holds as many.
+    EXPECT_GE(map.spills(), batches.size() / 2) << "spills";
+    EXPECT_GT(map.spilled_bytes(), 40u * ref.size());
+    const ChunkedCloud disk = map.take_chunked(2, move);
+    ASSERT_FALSE(disk.in_memory());
+    const PointCloud c = disk.load();
+    ASSERT_EQ(c.size(), ref.size());
+    ASSERT_EQ(disk.size(), ref.size());
+    const Eigen::Isometry3d T_map_dst = move ? move->inverse() : Eigen::Isometry3d::Identity();
+    std::vector<size_t> last_order(64, 0);
+    std::vector<bool> seen(64, false);
+    size_t checked = 0;
+    for (size_t i = 0; i < c.size(); ++i) {
+      const Eigen::Vector3d p = T_map_dst * c.xyz[i];
+      const Key k = key_of(p, origin, voxel);
+      const auto it = ref.find(k);
+      ASSERT_NE(it, ref.end()) << i;
+      const Ref& r = it->second;
+      const Eigen::Vector3d want = origin + r.sum / r.count;
+      ASSERT_LT((p - want).norm(), 1e-6) << i << ": centroid (m)";
+      ASSERT_NEAR(c.time[i], r.time / r.count, 1e-5) << i;
+      ASSERT_NEAR(c.intensity[i], r.isum / r.count, 1e-3) << i;
+      ASSERT_EQ(c.sweep[i], r.sweep) << i;
+      const uint64_t hash = detail::mix64(detail::KeyPacker::pack(k[0], k[1], k[2]));
+      const size_t bucket = hash >> 58;
+      if (seen[bucket]) {
+        ASSERT_GT(r.order, last_order[bucket]) << i << ": first-insertion order within a bucket";
+      }
+      seen[bucket] = true, last_order[bucket] = r.order;
+      ++checked;
+    }
+    EXPECT_EQ(checked, ref.size());
+    EXPECT_EQ(map.size(), 0u);
+  }
+}
+
+// The writers stream a map on disk chunk by chunk: the same bytes as from the whole cloud.
+TEST(OutputMap, MapOnDiskWritesTheSameLasAndPlyBytes) {
+  const std::vector<Batch> batches = walk(3, 12, 20000);
+  CentroidVoxelMap map(0.02);
+  map.set_spill(std::filesystem::temp_directory_path(), 1);
+  for (const Batch& b : batches) map.add(b.xyz, b.intensity, b.time, b.sweep);
+  const ChunkedCloud disk = map.take_chunked();
+  ASSERT_FALSE(disk.in_memory());
+  const PointCloud whole = disk.load();
+  const auto dir = std::filesystem::temp_directory_path();
+  ChunkedCloud::Writer w(dir, true);  // the same points read back in chunks of 7777 (and a partial one)
+  w.chunk_points(7777);
+  w.append(whole);
+  const ChunkedCloud chunked = w.finish();
+  size_t chunks = 0;
+  chunked.for_each_chunk([&chunks](const PointCloud&) { ++chunks; });
+  ASSERT_GT(chunks, 10u);
+  const auto bytes = [](const std::filesystem::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  for (const char* ext : {".las", ".ply"}) {
+    const auto a = dir / (std::string("wearmap_disk_map_") + std::to_string(::getpid()) + ext);
+    const auto b = dir / (std::string("wearmap_mem_map_") + std::to_string(::getpid()) + ext);
+    write_cloud(b, whole);
+    const std::string db = bytes(b);
+    EXPECT_GT(db.size(), whole.size() * 20) << ext;
+    for (const ChunkedCloud* c : {&disk, &chunked}) {
+      write_cloud(a, *c);
+      EXPECT_TRUE(bytes(a) == db) << ext << ": the streamed file differs";
+    }
+    std::filesystem::remove(a);
+    std::filesystem::remove(b);
   }
 }

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +18,7 @@
 #include "wearmap/io/cloud_io.hpp"
 #include "wearmap/io/dataset.hpp"
 #include "wearmap/io/tum.hpp"
+#include "wearmap/preprocess/kdtree.hpp"
 
 namespace fs = std::filesystem;
 
@@ -205,6 +208,54 @@ TEST_F(PipelineCli, ThreadedStagesGiveTheSerialResults) {
   EXPECT_GT(read(o1 / "map.las").size(), 100000u);
 }
 
+// An output map past map_memory_mb goes to disk and is merged there (issue #5's memory target):
+// 8 MiB, less than one chunk of the map's records, spills many times in 40 sweeps. The registration
+// is the same (trajectory.tum byte-identical); the map has the same voxels: one to one, each point
+// within 0.1 mm of its twin (float PLY coordinates; the sums merged in another order); the
+// reference check the same within 0.1 mm; nothing is left in the output folder but the outputs.
+TEST_F(PipelineCli, MapPastItsMemoryBudgetGoesToDiskAsTheSameMap) {
+  const fs::path cfg = root / "budget.yaml";
+  std::ofstream(cfg) << "map_memory_mb: 8\n";
+  const std::string base = "run " + dataset.string() + " --max-sweeps 40 --map-formats las,ply --out ";
+  const fs::path mem = root / "budget_off", disk = root / "budget_8";
+  const Cmd c1 = sh(base + mem.string());
+  ASSERT_EQ(c1.code, 0) << c1.out;
+  const Cmd c2 = sh(base + disk.string() + " --config " + cfg.string());
+  ASSERT_EQ(c2.code, 0) << c2.out;
+  const nlohmann::json s1 = read_json(mem / "summary.json"), s2 = read_json(disk / "summary.json");
+  EXPECT_EQ(s1["memory"]["map_spills"].get<int>(), 0);
+  EXPECT_GE(s2["memory"]["map_spills"].get<int>(), 5);
+  EXPECT_GT(s2["memory"]["map_spilled_mb"].get<double>(), 1.0);
+  EXPECT_EQ(s2["config"]["map_memory_mb"].get<double>(), 8.0);
+  const auto names = [](const fs::path& d) {
+    std::vector<std::string> n;
+    for (const auto& e : fs::directory_iterator(d)) n.push_back(e.path().filename().string());
+    std::sort(n.begin(), n.end());
+    return n;
+  };
+  EXPECT_EQ(names(mem), names(disk));
+  std::ifstream t1(mem / "trajectory.tum"), t2(disk / "trajectory.tum");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(t1), {}), std::string(std::istreambuf_iterator<char>(t2), {}));
+  const wearmap::PointCloud a = wearmap::read_cloud(mem / "map.ply"), b = wearmap::read_cloud(disk / "map.ply");
+  ASSERT_GT(a.size(), 100000u);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(b.size(), s2["map_points"].get<size_t>());
+  EXPECT_EQ(wearmap::read_cloud(disk / "map.las").size(), b.size());
+  const wearmap::KdTree tree(a.xyz);
+  std::vector<bool> taken(a.size(), false);
+  size_t matched = 0;
+  double worst = 0.0;
+  for (size_t i = 0; i < b.size(); ++i) {
+    size_t j = 0;
+    double d2 = 0.0;
+    ASSERT_TRUE(tree.nearest(b.xyz[i], &j, &d2));
+    worst = std::max(worst, std::sqrt(d2));
+    if (d2 < 1e-8 && !taken[j] && a.sweep[j] == b.sweep[i]) taken[j] = true, ++matched;
+  }
+  EXPECT_EQ(matched, b.size()) << "worst distance to the in-memory map's nearest point " << worst << " m";
+  EXPECT_NEAR(s2["reference_accuracy"]["rmse_m"].get<double>(), s1["reference_accuracy"]["rmse_m"].get<double>(), 1e-4);
+}
+
 TEST_F(PipelineCli, BadInputExitsWithOneLine) {
   Cmd c = sh("run " + (root / "missing").string() + " --out " + (root / "o1").string());
   EXPECT_EQ(c.code, 1) << c.out;
@@ -225,6 +276,14 @@ TEST_F(PipelineCli, BadInputExitsWithOneLine) {
 
   c = sh("run " + dataset.string() + " --out " + (root / "o3").string() + " --mode sideways");
   EXPECT_EQ(c.code, 2) << c.out;
+
+  // A spill folder that does not exist: found before the walk, and the --out folder is removed.
+  std::ofstream(root / "spill.yaml") << "map_spill_dir: " << (root / "no_such_folder").string() << "\n";
+  c = sh("run " + dataset.string() + " --out " + (root / "o4").string() + " --config " + (root / "spill.yaml").string());
+  EXPECT_EQ(c.code, 2) << c.out;
+  EXPECT_NE(c.out.find("map_spill_dir"), std::string::npos) << c.out;
+  EXPECT_EQ(std::count(c.out.begin(), c.out.end(), '\n'), 1) << c.out;
+  EXPECT_FALSE(fs::exists(root / "o4"));
 }
 // The walk's rig with no initial_pose (the map frame is then the first sweep's body frame) or with
 // the initial pose moved by d (m) and turned by dyaw (deg) about the world's z axis.

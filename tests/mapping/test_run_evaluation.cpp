@@ -2,6 +2,8 @@
 // check_reference on the whole map moved by the trajectory alignment, the way it was done before.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <random>
 
 #include "wearmap/core/pose.hpp"
@@ -32,13 +34,15 @@ TEST(RunEvaluation, ReferenceCheckEqualsTheCheckOfTheWholeMovedMap) {
   std::uniform_real_distribution<double> u(-1.0, 11.0), uy(-1.0, 8.0), uz(0.0, 2.5);
   RunResult r;
   r.config.num_threads = 1;
+  PointCloud map;
   for (int i = 0; i < 240000; ++i) {
     Eigen::Vector3d p_gt;
     if (i % 4 == 3) p_gt = {u(rng), uy(rng), uz(rng)};  // clutter, in and out of the boxes
     else p_gt = {std::array<double, 3>{0.0, 4.0, 9.0}[i % 4] + thick(rng), uy(rng), uz(rng)};
     if (i % 1000 == 0) p_gt = {0.1, 2.0, 1.0};  // on a box face (up to the move's rounding)
-    r.map.xyz.push_back(T_gt_map.inverse() * p_gt);
+    map.xyz.push_back(T_gt_map.inverse() * p_gt);
   }
+  r.map = ChunkedCloud(map);
   Recording rec;
   rec.reference = {slab_pair("a", 0.0, 4.0, 0.0), slab_pair("b", 4.0, 9.0, 3.5), slab_pair("c", 0.0, 9.0, 5.0)};
   rec.reference[2].between[1] = {{20, 20, 20}, {21, 21, 21}};  // nothing there: not ok
@@ -49,13 +53,23 @@ TEST(RunEvaluation, ReferenceCheckEqualsTheCheckOfTheWholeMovedMap) {
     gt.push_back(0.1 * k, T_gt_map * T);
   }
   rec.groundtruth = gt;
-  for (int threads : {1, 2, 3}) {
+  // The same map on disk (a spilled output map), read in 5 chunks: the same box points in the same
+  // order, so the same checks bit for bit.
+  ChunkedCloud::Writer disk(std::filesystem::temp_directory_path(), false);
+  disk.chunk_points(50000);
+  disk.append(map);
+  const ChunkedCloud on_disk = disk.finish();
+  ASSERT_FALSE(on_disk.in_memory());
+  for (int run = 0; run < 4; ++run) {
+    const int threads = std::min(run + 1, 3);
     RunResult e = r;
+    if (run == 3) e.map = on_disk;
+    SCOPED_TRACE(run == 3 ? "map on disk" : "map in memory");
     evaluate_run_threads(e, rec, threads);
     ASSERT_TRUE(e.evaluation.has_reference);
     ASSERT_TRUE(e.evaluation.reference_via_groundtruth);
     EXPECT_LT((e.evaluation.ate_aligned.T_gt_est.translation() - T_gt_map.translation()).norm(), 1e-6);
-    const ReferenceSummary want = check_reference(transformed(r.map, e.evaluation.ate_aligned.T_gt_est), rec.reference);
+    const ReferenceSummary want = check_reference(transformed(map, e.evaluation.ate_aligned.T_gt_est), rec.reference);
     const ReferenceSummary& got = e.evaluation.reference;
     ASSERT_EQ(got.checks.size(), want.checks.size());
     EXPECT_EQ(got.ok_count, 2u);

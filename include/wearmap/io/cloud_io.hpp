@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "wearmap/core/chunked_cloud.hpp"
 #include "wearmap/core/point_cloud.hpp"
 
 namespace wearmap {
@@ -52,6 +53,9 @@ struct WriteOptions {
 
 PointCloud read_cloud(const std::filesystem::path& path, ReadStats* stats = nullptr);
 void write_cloud(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options = {});
+// The same from a cloud that may be on disk: LAS and PLY are streamed chunk by chunk (the same
+// bytes as from the whole cloud); the other formats load it whole first.
+void write_cloud(const std::filesystem::path& path, const ChunkedCloud& cloud, const WriteOptions& options = {});
 
 // "pcd", "ply", "las", "kitti", "csv" from the extension; throws usage_error for unknown ones.
 std::string format_from_extension(const std::filesystem::path& path);

@@ -70,6 +70,14 @@ struct RunConfig {
   // Output map.
   double map_voxel_m = 0.02;
   std::string map_formats = "las,ply"; // comma list of las, ply, pcd
+  // Memory budget of the output map (MiB; 0 = none). Past it the map's voxels are written to disk
+  // and merged there after the walk: a 2 cm map of a site grows with every pass over it (1.7x the
+  // voxels for a 10x longer walk), the budget holds the memory. The 65 s simulated walk's map
+  // takes ~240 MiB.
+  double map_memory_mb = 256.0;
+  // Where the spilled map goes: "" = the run's --out folder (the system's temp folder for library
+  // callers without one). Unnamed files: nothing is left there, even after a crash.
+  std::string map_spill_dir;
   // The CRS of the world frame (initial_pose in, e.g., UTM): "EPSG:25832", a PROJ string or WKT.
   // map.las then carries it (OGC WKT VLR), map.ply names it. "" = none (a local frame).
   std::string crs;

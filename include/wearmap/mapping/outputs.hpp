@@ -48,5 +48,6 @@ void evaluate_run_threads(RunResult& result, const Recording& recording, int thr
 
 // Atomic write of a point cloud: written beside the target under a temporary name, then renamed.
 void write_cloud_atomic(const std::filesystem::path& path, const PointCloud& cloud, const WriteOptions& options = {});
+void write_cloud_atomic(const std::filesystem::path& path, const ChunkedCloud& cloud, const WriteOptions& options = {});
 
 }  // namespace wearmap

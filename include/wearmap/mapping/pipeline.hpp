@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "wearmap/core/chunked_cloud.hpp"
 #include "wearmap/core/point_cloud.hpp"
 #include "wearmap/core/trajectory.hpp"
 #include "wearmap/eval/reference_check.hpp"
@@ -54,7 +55,9 @@ struct RunStats {
   double process_cpu_s = std::numeric_limits<double>::quiet_NaN();
   double peak_rss_mb = 0.0;
   size_t map_points = 0, ndt_voxels = 0;
-  double ndt_memory_mb = 0.0, output_map_memory_mb = 0.0;
+  double ndt_memory_mb = 0.0, output_map_memory_mb = 0.0;  // the output map's: its peak in memory
+  size_t map_spills = 0;         // times the output map reached map_memory_mb and went to disk
+  double map_spilled_mb = 0.0;   // written to disk then (0: the map stayed in memory)
   double eval_memory_mb = 0.0;   // the evaluation's fixed clouds (map + previous sweep) at the end
   double avg_rmse_m = 0, min_rmse_m = 0, avg_rmse_prev_m = 0, min_rmse_prev_m = 0;
   double avg_inlier_rmse_m = 0, avg_fitness = 0;
@@ -74,7 +77,7 @@ struct RunResult {
   std::string input, input_kind;
   std::vector<FrameRecord> frames;
   Trajectory trajectory;  // T_world_body
-  PointCloud map;         // world frame, every LiDAR, voxel-filtered at map_voxel_m
+  ChunkedCloud map;       // world frame, every LiDAR, voxel-filtered at map_voxel_m (on disk past map_memory_mb)
   RunStats stats;
   RunEvaluation evaluation;
   bool interrupted = false;
@@ -87,6 +90,9 @@ struct RunOptions {
   // false: result.evaluation is left empty, for the caller to run evaluate_run beside the writers
   // (write_run_outputs_evaluating).
   bool evaluate = true;
+  // Where a spilled output map goes when config.map_spill_dir is "" (`wearmap run`: --out); empty:
+  // the system's temp folder.
+  std::filesystem::path spill_dir;
 };
 
 RunResult run_pipeline(Recording& recording, const RunConfig& config, const RunOptions& options = {});

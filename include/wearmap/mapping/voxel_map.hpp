@@ -4,9 +4,11 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
+#include "wearmap/core/chunked_cloud.hpp"
 #include "wearmap/core/point_cloud.hpp"
 
 namespace wearmap {
@@ -50,9 +52,21 @@ class CentroidVoxelMap {
   };
   void add(const Batch& batch);
 
-  size_t size() const;
+  size_t size() const;  // voxels in memory (since the last spill)
   size_t memory_bytes() const;
-  PointCloud cloud() const;  // deterministic order (first insertion)
+  PointCloud cloud() const;  // deterministic order (first insertion); of the voxels in memory
+
+  // A memory budget: when the records and their table reach budget_bytes, they are all written to
+  // unnamed files in dir (exact partial sums) and the map goes on empty. 0: never.
+  void set_spill(const std::filesystem::path& dir, size_t budget_bytes);
+  size_t spills() const;
+  size_t spilled_bytes() const;       // written so far
+  size_t peak_memory_bytes() const;   // memory_bytes() at its largest (before a spill)
+  // take_cloud as a ChunkedCloud: in memory when nothing was spilled (the same cloud), else the
+  // spilled records merged voxel by voxel into a cloud on disk in dir (the same voxels and
+  // attributes up to the float rounding of the sums; in the order of first insertion within each
+  // of 64 buckets by hash). The map is left empty.
+  ChunkedCloud take_chunked(int num_threads = 1, const Eigen::Isometry3d* T_dst_map = nullptr);
   // The same cloud (moved by T_dst_map when given: transform_in_place's arithmetic); the map is
   // left empty, its memory freed while the cloud is filled (the peak is about the larger of the
   // two, not their sum). num_threads >= 2: on two threads (the same cloud).

@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "wearmap/core/chunked_cloud.hpp"
 #include "wearmap/core/point_cloud.hpp"
 #include "wearmap/core/trajectory.hpp"
 
@@ -49,6 +50,8 @@ struct RenderInfo {
 // Throws usage_error for an empty cloud, a missing colour attribute or max_size_px < 100, and
 // wearmap::Error when the file cannot be written (atomically).
 RenderInfo render_png(const std::filesystem::path& path, const PointCloud& cloud, const RenderOptions& options);
+// The same picture of a cloud that may be on disk (two passes over its chunks).
+RenderInfo render_png(const std::filesystem::path& path, const ChunkedCloud& cloud, const RenderOptions& options);
 
 // Turbo colormap (Mikhailov 2019) as sRGB bytes, t clamped to [0, 1].
 std::array<uint8_t, 3> turbo_rgb(double t);
