@@ -231,11 +231,42 @@ void BM_MapAdd_Lookups(benchmark::State& state) {
 
 }  // namespace
 
+// The map under a memory budget (map_memory_mb): the walk's sweeps added, the map taken and read
+// once chunk by chunk (as each writer reads it). Arg: budget in MiB, 0 = none (the map stays in
+// memory: the baseline of the same run). 20 s of the walk make ~2.7 M voxels, ~120 MiB: a 32 MiB
+// budget spills ~7 times and merges ~4x the records from disk.
+void BM_MapBuildTake_Budget(benchmark::State& state) {
+  const auto& sweeps = world_sweeps(20.0);
+  size_t voxels = 0, spills = 0, spilled = 0;
+  for (auto _ : state) {
+    CentroidVoxelMap map(0.02);
+    if (state.range(0) > 0) map.set_spill(fs::temp_directory_path(), static_cast<size_t>(state.range(0)) << 20);
+    for (size_t k = 0; k < sweeps.size(); ++k)
+      map.add(sweeps[k].xyz, sweeps[k].intensity, sweeps[k].time, static_cast<uint32_t>(k / 2));
+    spills = map.spills();
+    spilled = map.spilled_bytes();
+    const ChunkedCloud cloud = map.take_chunked(2);
+    double sum = 0.0;
+    cloud.for_each_chunk([&sum](const PointCloud& c) {
+      for (const auto& p : c.xyz) sum += p.z();
+    });
+    voxels = cloud.size();
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["voxels"] = static_cast<double>(voxels);
+  state.counters["spills"] = static_cast<double>(spills);
+  state.counters["spilled_MiB"] = static_cast<double>(spilled) / 1048576.0;
+  state.counters["s_per_sweep"] = benchmark::Counter(static_cast<double>(sweeps.size()) / 2.0,
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+
 BENCHMARK(BM_MapAdd_Current)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_MapAdd_MergeOnly)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_MapAdd_HashBaseline)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_MapAdd_Session4)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_MapAdd_Session6)->Arg(20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_MapBuildTake_Budget)->Arg(0)->Arg(32)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 BENCHMARK(BM_MapAdd_Lookups)->Arg(20)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 BENCHMARK_MAIN();
