@@ -2,8 +2,10 @@
 // Internal to wearmap_mapping: the records of CentroidVoxelMap (voxel_map.cpp) and its spill to
 // disk under a memory budget (voxel_spill.cpp).
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <type_traits>
 #include <utility>
 #include <vector>
 

@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <exception>
 #include <limits>
 #include <optional>
+#include <thread>
 
 #include "wearmap/core/pose.hpp"
 #include "wearmap/mapping/health.hpp"
@@ -138,15 +140,36 @@ struct Odometry::Impl {
       starts.push_back(T);
     }
     const bool redeskew = deskews(body);
-    std::vector<RegistrationResult> coarse;
-    size_t best = 0;
-    std::vector<Eigen::Vector3d> scratch;
-    for (size_t i = 0; i < starts.size(); ++i) {
-      const std::vector<Eigen::Vector3d> pts =
-          i > 0 && redeskew ? prepare(body, t, t_sweep, T_prev.inverse() * starts[i], dt, scratch) : f.points_body;
-      coarse.push_back(map.align(pts, starts[i], prior, true));
-      if (coarse[i].num_correspondences > 0 && coarse[i].score < coarse[best].score) best = i;
+    std::vector<RegistrationResult> coarse(starts.size());
+    // The starts are independent (each alignment is deterministic and serial): with retry_threads
+    // >= 2 the odd ones run on a second thread, the same results (a retry is ~6 coarse alignments,
+    // ~245 ms without the IMU, while the other stages wait for its sweep).
+    const auto run_starts = [&](size_t first, size_t step) {
+      std::vector<Eigen::Vector3d> scratch;
+      for (size_t i = first; i < starts.size(); i += step) {
+        const std::vector<Eigen::Vector3d> pts =
+            i > 0 && redeskew ? prepare(body, t, t_sweep, T_prev.inverse() * starts[i], dt, scratch) : f.points_body;
+        coarse[i] = map.align(pts, starts[i], prior, true);
+      }
+    };
+    if (setup.retry_threads >= 2) {
+      std::exception_ptr error;
+      std::thread odd([&] {
+        try {
+          run_starts(1, 2);
+        } catch (...) {
+          error = std::current_exception();
+        }
+      });
+      run_starts(0, 2);
+      odd.join();
+      if (error) std::rethrow_exception(error);
+    } else {
+      run_starts(0, 1);
     }
+    size_t best = 0;
+    for (size_t i = 0; i < starts.size(); ++i)
+      if (coarse[i].num_correspondences > 0 && coarse[i].score < coarse[best].score) best = i;
     RetryResult out;
     if (redeskew) {
       out.points_body = prepare(body, t, t_sweep, T_prev.inverse() * coarse[best].T_target_source, dt, out.deskewed);

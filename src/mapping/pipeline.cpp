@@ -275,6 +275,7 @@ RunResult run_pipeline(Recording& rec, const RunConfig& config_in, const RunOpti
       // results: its reductions are chunked the same way for any thread count). A TBB arena of 2
       // beside them spent ~3.5% of the run's CPU spinning in libtbb and sched_yield (perf, 65 s walk).
       if (threaded) setup.config.num_threads = 1;
+      setup.retry_threads = c.num_threads;
       setup.use_imu = use_imu;
       setup.use_deskew = use_deskew;
       setup.imu = &imu;

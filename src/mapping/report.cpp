@@ -83,6 +83,10 @@ void write_run_report_html(const RunResult& r, const fs::path& out) {
            {"realtime factor", format_fixed(s.realtime_factor, 1)},
            {"peak memory (MB)", format_fixed(s.peak_rss_mb, 1)},
            {"map points", std::to_string(s.map_points)},
+           {"output map in memory (MiB) / spilled to disk", format_fixed(s.output_map_memory_mb, 1) + " / " +
+                                                               (s.map_spills ? std::to_string(s.map_spills) + " times, " +
+                                                                                   format_fixed(s.map_spilled_mb, 0) + " MiB"
+                                                                             : std::string("no"))},
            {"other-LiDAR sweeps merged / dropped", std::to_string(s.secondary_sweeps - s.secondary_skipped) + " / " +
                                                         std::to_string(s.secondary_skipped)}});
   ChartSeries rmse{"RMSE to the " + std::string(r.config.mode == "scan-to-map" ? "map" : "previous sweep"), {}, {}};

@@ -206,6 +206,16 @@ TEST_F(PipelineCli, ThreadedStagesGiveTheSerialResults) {
   EXPECT_NE(f1.find("0.0"), std::string::npos) << "frames.csv has RMSE values";
   EXPECT_EQ(read(o1 / "map.las"), read(o2 / "map.las"));
   EXPECT_GT(read(o1 / "map.las").size(), 100000u);
+  // Without the IMU a retry (sweep 88 of this walk) runs its starts on two threads with --threads 2.
+  const std::string no_imu = "run " + dataset.string() + " --imu off --map-formats las --out ";
+  const fs::path o3 = root / "threads1_noimu", o4 = root / "threads2_noimu";
+  const Cmd c3 = sh(no_imu + o3.string() + " --threads 1");
+  ASSERT_EQ(c3.code, 0) << c3.out;
+  const Cmd c4 = sh(no_imu + o4.string() + " --threads 2");
+  ASSERT_EQ(c4.code, 0) << c4.out;
+  EXPECT_NE(read(o3 / "frames.csv").find("recovered"), std::string::npos) << "a retry happened";
+  EXPECT_EQ(read(o3 / "trajectory.tum"), read(o4 / "trajectory.tum"));
+  EXPECT_EQ(frames_without_timing(o3 / "frames.csv"), frames_without_timing(o4 / "frames.csv"));
 }
 
 // An output map past map_memory_mb goes to disk and is merged there (issue #5's memory target):

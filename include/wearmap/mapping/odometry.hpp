@@ -26,6 +26,9 @@ struct OdometrySetup {
   Eigen::Isometry3d T_world_body0 = Eigen::Isometry3d::Identity();  // pose at the first sweep
   double imu_roll_pitch_stddev_rad = 0.0035;
   double imu_heading_stddev_rad = 0.0035;
+  // Threads for the starts of a retry (the same results for any count): the pipeline's
+  // num_threads, also when config.num_threads is 1 because the stages run on their own threads.
+  int retry_threads = 1;
 };
 
 struct OdometryFrame {
