@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <random>
 
@@ -35,6 +37,16 @@ void expect_nearest_points_drawn(const Eigen::Vector3d& offset) {
                    ("wearmap_test_render_pixels_" + std::to_string(::getpid()) + "_" +
                     ::testing::UnitTest::GetInstance()->current_test_info()->name());
   std::filesystem::create_directories(dir);
+  // The same points on disk, read in chunks of 4999 (an output map past map_memory_mb): the same
+  // picture, byte for byte (both passes run over the chunks; ties across chunk boundaries too).
+  ChunkedCloud::Writer writer(dir, false);
+  writer.chunk_points(4999);
+  writer.append(c);
+  const ChunkedCloud on_disk = writer.finish();
+  const auto bytes = [](const std::filesystem::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
   for (View view : {View::Top, View::Side})
     for (double max_z : {std::numeric_limits<double>::infinity(), 1.2}) {
       RenderOptions o;
@@ -43,6 +55,9 @@ void expect_nearest_points_drawn(const Eigen::Vector3d& offset) {
       o.max_size_px = 300;
       o.max_z = max_z + offset.z();
       const RenderInfo info = render_png(dir / "p.png", c, o);
+      const RenderInfo chunked = render_png(dir / "q.png", on_disk, o);
+      EXPECT_EQ(chunked.points_drawn, info.points_drawn);
+      EXPECT_TRUE(bytes(dir / "q.png") == bytes(dir / "p.png")) << "the map on disk renders another picture";
       DecodedPng img;
       std::string err;
       ASSERT_TRUE(read_png((dir / "p.png").string(), &img, &err)) << err;
