@@ -5,6 +5,7 @@
 // the walk each bucket's records are merged by key (one bucket in memory at a time) into the same
 // centroids as one map in memory would hold, up to the float rounding of summing in another order.
 #include <algorithm>
+#include <array>
 #include <future>
 #include <unistd.h>
 
@@ -70,26 +71,26 @@ void CentroidVoxelMap::Impl::spill_all() {
 }
 
 namespace {
-// One bucket's records merged by hash, in the order of each voxel's first record (the order of
-// first insertion: spills are in walk order, records in slot order). An open-addressing table of
-// indices into `out`, addressed by the hash's low bits (the top bits chose the bucket).
-std::vector<SpillRecord> merge_bucket(const std::vector<SpillRecord>& records) {
-  std::vector<SpillRecord> out;
-  out.reserve(records.size());
+// Records merged by hash, in the order of each voxel's first record (the order of first insertion:
+// spills are in walk order, records in slot order). An open-addressing table of indices into
+// `out`, addressed by the hash's low bits (the top bits chose the bucket).
+void merge_records(const SpillRecord* records, size_t n, std::vector<SpillRecord>& out) {
+  const size_t base = out.size();
   size_t cap = 16;
-  while (cap < 2 * records.size()) cap <<= 1;
+  while (cap < 2 * n) cap <<= 1;
   constexpr uint32_t kEmpty = ~uint32_t{0};
   std::vector<uint32_t> table(cap, kEmpty);
   const size_t mask = cap - 1;
-  for (const SpillRecord& r : records) {
+  for (size_t j = 0; j < n; ++j) {
+    const SpillRecord& r = records[j];
     size_t i = r.hash & mask;
-    while (table[i] != kEmpty && out[table[i]].hash != r.hash) i = (i + 1) & mask;
+    while (table[i] != kEmpty && out[base + table[i]].hash != r.hash) i = (i + 1) & mask;
     if (table[i] == kEmpty) {
-      table[i] = static_cast<uint32_t>(out.size());
+      table[i] = static_cast<uint32_t>(out.size() - base);
       out.push_back(r);
       continue;
     }
-    SpillRecord& a = out[table[i]];
+    SpillRecord& a = out[base + table[i]];
     a.count += r.count;
     // a.sweep stays: the sweep of the voxel's first record, the first to reach it in insertion order
     // (as in memory: the other LiDARs' sweeps are merged late, with earlier sweep indices).
@@ -97,6 +98,26 @@ std::vector<SpillRecord> merge_bucket(const std::vector<SpillRecord>& records) {
     for (int k = 0; k < 3; ++k) a.offset_sum[k] += r.offset_sum[k];
     a.intensity_sum += r.intensity_sum;
   }
+}
+
+// One bucket's voxels: its records split (stably) into 16 parts by the next 4 bits of the hash, each
+// merged on its own, so the table and the merged records of a part stay in cache (the 650 s walk's
+// buckets hold ~700 k records: 36 MB of table and records, hit at random). Order: part by part,
+// first insertion within a part.
+constexpr int kPartBits = 4;
+std::vector<SpillRecord> merge_bucket(const std::vector<SpillRecord>& records) {
+  constexpr int kShift = 64 - VoxelSpill::kBucketBits - kPartBits;
+  constexpr size_t kParts = size_t{1} << kPartBits;
+  std::array<size_t, kParts + 1> begin{};
+  for (const SpillRecord& r : records) ++begin[((r.hash >> kShift) & (kParts - 1)) + 1];
+  for (size_t p = 0; p < kParts; ++p) begin[p + 1] += begin[p];
+  std::vector<SpillRecord> parted(records.size());
+  std::array<size_t, kParts> at{};
+  std::copy(begin.begin(), begin.end() - 1, at.begin());
+  for (const SpillRecord& r : records) parted[at[(r.hash >> kShift) & (kParts - 1)]++] = r;
+  std::vector<SpillRecord> out;
+  out.reserve(records.size());
+  for (size_t p = 0; p < kParts; ++p) merge_records(parted.data() + begin[p], begin[p + 1] - begin[p], out);
   return out;
 }
 }  // namespace

@@ -289,7 +289,8 @@ TEST(OutputMap, TakeCloudOnTwoThreadsAndMovedIsBitIdentical) {
 // target). A budget of 1 byte spills after the first batch and then whenever the map holds as many voxels, so most voxels of the walk (which
 // goes up and down a corridor) is merged from several records: against the per-voxel reference,
 // centroids within 1e-6 m, mean times within 1e-5 s (sums of ~1.7e9 s in another order), the same
-// first sweep; within each of the 64 buckets the voxels in the order of their first point.
+// first sweep; within each of the 64 x 16 parts of the merge (the hash's top 10 bits) the voxels in
+// the order of their first point.
 TEST(OutputMap, SpilledToDiskUnderABudgetMergesToTheSameVoxels) {
   const double voxel = 0.02;
   const std::vector<Batch> batches = walk(1, 40, 20000);
@@ -312,8 +313,8 @@ TEST(OutputMap, SpilledToDiskUnderABudgetMergesToTheSameVoxels) {
     ASSERT_EQ(c.size(), ref.size());
     ASSERT_EQ(disk.size(), ref.size());
     const Eigen::Isometry3d T_map_dst = move ? move->inverse() : Eigen::Isometry3d::Identity();
-    std::vector<size_t> last_order(64, 0);
-    std::vector<bool> seen(64, false);
+    std::vector<size_t> last_order(1024, 0);
+    std::vector<bool> seen(1024, false);
     size_t checked = 0;
     for (size_t i = 0; i < c.size(); ++i) {
       const Eigen::Vector3d p = T_map_dst * c.xyz[i];
@@ -327,9 +328,9 @@ TEST(OutputMap, SpilledToDiskUnderABudgetMergesToTheSameVoxels) {
       ASSERT_NEAR(c.intensity[i], r.isum / r.count, 1e-3) << i;
       ASSERT_EQ(c.sweep[i], r.sweep) << i;
       const uint64_t hash = detail::mix64(detail::KeyPacker::pack(k[0], k[1], k[2]));
-      const size_t bucket = hash >> 58;
+      const size_t bucket = hash >> 54;
       if (seen[bucket]) {
-        ASSERT_GT(r.order, last_order[bucket]) << i << ": first-insertion order within a bucket";
+        ASSERT_GT(r.order, last_order[bucket]) << i << ": first-insertion order within a part";
       }
       seen[bucket] = true, last_order[bucket] = r.order;
       ++checked;

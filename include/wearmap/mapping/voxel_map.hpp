@@ -65,7 +65,7 @@ class CentroidVoxelMap {
   // take_cloud as a ChunkedCloud: in memory when nothing was spilled (the same cloud), else the
   // spilled records merged voxel by voxel into a cloud on disk in dir (the same voxels and
   // attributes up to the float rounding of the sums; in the order of first insertion within each
-  // of 64 buckets by hash). The map is left empty.
+  // of 1024 parts by the hash's top 10 bits). The map is left empty.
   ChunkedCloud take_chunked(int num_threads = 1, const Eigen::Isometry3d* T_dst_map = nullptr);
   // The same cloud (moved by T_dst_map when given: transform_in_place's arithmetic); the map is
   // left empty, its memory freed while the cloud is filled (the peak is about the larger of the
