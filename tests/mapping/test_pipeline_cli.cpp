@@ -194,12 +194,18 @@ TEST_F(PipelineCli, ThreadedStagesGiveTheSerialResults) {
     }
     return out;
   };
-  const std::string base = "run " + dataset.string() + " --max-sweeps 40 --map-formats las --out ";
+  // The run with --threads 1 and 2 into root/<name>1 and root/<name>2; false when one failed.
+  const auto run_both = [](const std::string& args, const std::string& name) {
+    for (const char* threads : {"1", "2"}) {
+      const Cmd c = sh("run " + dataset.string() + " " + args + " --map-formats las --out " +
+                       (root / (name + threads)).string() + " --threads " + threads);
+      EXPECT_EQ(c.code, 0) << c.out;
+      if (c.code != 0) return false;
+    }
+    return true;
+  };
+  ASSERT_TRUE(run_both("--max-sweeps 40", "threads"));
   const fs::path o1 = root / "threads1", o2 = root / "threads2";
-  const Cmd c1 = sh(base + o1.string() + " --threads 1");
-  ASSERT_EQ(c1.code, 0) << c1.out;
-  const Cmd c2 = sh(base + o2.string() + " --threads 2");
-  ASSERT_EQ(c2.code, 0) << c2.out;
   EXPECT_EQ(read(o1 / "trajectory.tum"), read(o2 / "trajectory.tum"));
   const std::string f1 = frames_without_timing(o1 / "frames.csv");
   EXPECT_EQ(f1, frames_without_timing(o2 / "frames.csv"));
@@ -207,12 +213,8 @@ TEST_F(PipelineCli, ThreadedStagesGiveTheSerialResults) {
   EXPECT_EQ(read(o1 / "map.las"), read(o2 / "map.las"));
   EXPECT_GT(read(o1 / "map.las").size(), 100000u);
   // Without the IMU a retry (sweep 88 of this walk) runs its starts on two threads with --threads 2.
-  const std::string no_imu = "run " + dataset.string() + " --imu off --map-formats las --out ";
-  const fs::path o3 = root / "threads1_noimu", o4 = root / "threads2_noimu";
-  const Cmd c3 = sh(no_imu + o3.string() + " --threads 1");
-  ASSERT_EQ(c3.code, 0) << c3.out;
-  const Cmd c4 = sh(no_imu + o4.string() + " --threads 2");
-  ASSERT_EQ(c4.code, 0) << c4.out;
+  ASSERT_TRUE(run_both("--imu off", "noimu_threads"));
+  const fs::path o3 = root / "noimu_threads1", o4 = root / "noimu_threads2";
   EXPECT_NE(read(o3 / "frames.csv").find("recovered"), std::string::npos) << "a retry happened";
   EXPECT_EQ(read(o3 / "trajectory.tum"), read(o4 / "trajectory.tum"));
   EXPECT_EQ(frames_without_timing(o3 / "frames.csv"), frames_without_timing(o4 / "frames.csv"));
