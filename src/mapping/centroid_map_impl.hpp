@@ -65,7 +65,7 @@ struct VoxelSpill {
   size_t budget_bytes = 0;
   std::array<int, kBuckets> fd;  // -1 until the first spill
   std::array<size_t, kBuckets> records{};
-  size_t spills = 0, bytes = 0, peak_bytes = 0;
+  size_t spills = 0, bytes = 0;
   // Records in memory at the first spill: the map keeps its memory and spills again at this count.
   size_t records_limit = 0;
   bool due(size_t records, size_t memory_bytes) const {
@@ -75,6 +75,22 @@ struct VoxelSpill {
   ~VoxelSpill();
   VoxelSpill(const VoxelSpill&) = delete;
   VoxelSpill& operator=(const VoxelSpill&) = delete;
+};
+
+// The first sweep of the records in slot order, from Impl::sweep_starts (the (first slot, sweep) of
+// each add() that appended records): of(slot) for increasing slots.
+class SweepOfSlot {
+ public:
+  explicit SweepOfSlot(const std::vector<std::pair<uint32_t, uint32_t>>& starts) : starts_(starts) {}
+  uint32_t of(size_t slot) {
+    while (next_ < starts_.size() && starts_[next_].first <= slot) sweep_ = starts_[next_++].second;
+    return sweep_;
+  }
+
+ private:
+  const std::vector<std::pair<uint32_t, uint32_t>>& starts_;
+  size_t next_ = 0;
+  uint32_t sweep_ = 0;
 };
 
 struct CentroidVoxelMap::Impl {
@@ -95,12 +111,13 @@ struct CentroidVoxelMap::Impl {
   static uint32_t* hash_tops(const detail::ZeroedBuffer& chunk) {
     return reinterpret_cast<uint32_t*>(static_cast<char*>(chunk.data()) + size_t{kChunk} * sizeof(Acc));
   }
-  // The whole record is written (not only the hash): after a spill the chunks are reused as they
-  // are, not cleared.
+  // After a spill the chunks are reused as they are, not cleared: a record is then zeroed as it is
+  // appended (only then: +1% merge time in bench_map when always).
+  bool recycled = false;
   void append(uint64_t hash) {
     if (count % kChunk == 0 && count / kChunk == chunks.size()) chunks.emplace_back(kChunkBytes);
     const uint32_t slot = static_cast<uint32_t>(count++);
-    acc(slot) = Acc{};
+    if (recycled) acc(slot) = Acc{};
     acc(slot).hash_lo = static_cast<uint32_t>(hash);
     hash_tops(chunks[slot / kChunk])[slot % kChunk] = static_cast<uint32_t>(hash >> 32);
   }

@@ -101,7 +101,7 @@ class RunBackend {
   void finish(std::vector<PreparedSecondary> secondaries);
   void fill(std::vector<FrameRecord>& frames) const;  // copies the evaluation + map timings
   size_t secondary_dropped() const { return builder_.secondary_dropped(); }
-  size_t map_memory_bytes() const { return map_.peak_memory_bytes(); }
+  size_t map_memory_bytes() const { return map_.memory_bytes(); }
   void set_map_spill(const std::filesystem::path& dir, size_t budget_bytes) { map_.set_spill(dir, budget_bytes); }
   size_t map_spills() const { return map_.spills(); }
   size_t map_spilled_bytes() const { return map_.spilled_bytes(); }

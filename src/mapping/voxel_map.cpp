@@ -140,24 +140,20 @@ void chunk_positions(const KeyPacker& packer, const Acc* accs, const uint32_t* h
 class AttributeFiller {
  public:
   AttributeFiller(const std::vector<std::pair<uint32_t, uint32_t>>& sweep_starts, bool intensity)
-      : starts_(sweep_starts), intensity_(intensity) {}
+      : sweeps_(sweep_starts), intensity_(intensity) {}
   void fill(const Acc* accs, size_t n, size_t first, PointCloud& out) {
     for (size_t j = 0; j < n; ++j) {
       const Acc& a = accs[j];
-      const size_t slot = first + j;
-      while (next_ < starts_.size() && starts_[next_].first <= slot) sweep_ = starts_[next_++].second;
       const double inv = 1.0 / a.count;
       out.time.push_back(a.time_sum * inv);
-      out.sweep.push_back(sweep_);
+      out.sweep.push_back(sweeps_.of(first + j));
       if (intensity_) out.intensity.push_back(static_cast<float>(a.intensity_sum * inv));
     }
   }
 
  private:
-  const std::vector<std::pair<uint32_t, uint32_t>>& starts_;
+  SweepOfSlot sweeps_;
   bool intensity_;
-  size_t next_ = 0;
-  uint32_t sweep_ = 0;
 };
 
 // The cloud's positions sized (Eigen's default constructor writes nothing), its other fields

@@ -26,9 +26,6 @@ void CentroidVoxelMap::set_spill(const std::filesystem::path& dir, size_t budget
 
 size_t CentroidVoxelMap::spills() const { return impl_->spill ? impl_->spill->spills : 0; }
 size_t CentroidVoxelMap::spilled_bytes() const { return impl_->spill ? impl_->spill->bytes : 0; }
-size_t CentroidVoxelMap::peak_memory_bytes() const {
-  return std::max(memory_bytes(), impl_->spill ? impl_->spill->peak_bytes : 0);
-}
 
 void CentroidVoxelMap::Impl::spill_all() {
   VoxelSpill& s = *spill;
@@ -44,10 +41,9 @@ void CentroidVoxelMap::Impl::spill_all() {
     s.bytes += used[b] * sizeof(SpillRecord);
     used[b] = 0;
   };
-  size_t next_start = 0;
-  uint32_t sweep = 0;
+  SweepOfSlot sweeps(sweep_starts);
   for (size_t slot = 0; slot < count; ++slot) {
-    while (next_start < sweep_starts.size() && sweep_starts[next_start].first <= slot) sweep = sweep_starts[next_start++].second;
+    const uint32_t sweep = sweeps.of(slot);
     const Acc& a = acc(static_cast<uint32_t>(slot));
     const uint64_t hash = (uint64_t{hash_tops(chunks[slot / kChunk])[slot % kChunk]} << 32) | a.hash_lo;
     const int b = static_cast<int>(hash >> (64 - VoxelSpill::kBucketBits));
@@ -62,11 +58,11 @@ void CentroidVoxelMap::Impl::spill_all() {
   for (int b = 0; b < VoxelSpill::kBuckets; ++b) flush(b);
   ++s.spills;
   if (!s.records_limit) s.records_limit = std::max<size_t>(count, 1);
-  s.peak_bytes = std::max(s.peak_bytes, chunks.size() * kChunkBytes + index.memory_bytes());
   // The chunks and the table are kept and refilled: fresh pages cost their clearing (~0.6 GB/s
   // on this project's VM) each time; the budget is the memory the map holds anyway.
   index.clear();
   count = 0;
+  recycled = true;
   sweep_starts.clear();
 }
 

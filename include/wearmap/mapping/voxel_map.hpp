@@ -53,15 +53,14 @@ class CentroidVoxelMap {
   void add(const Batch& batch);
 
   size_t size() const;  // voxels in memory (since the last spill)
-  size_t memory_bytes() const;
+  size_t memory_bytes() const;  // a spill keeps the memory (refilled): this is also its peak
   PointCloud cloud() const;  // deterministic order (first insertion); of the voxels in memory
 
   // A memory budget: when the records and their table reach budget_bytes, they are all written to
   // unnamed files in dir (exact partial sums) and the map goes on empty. 0: never.
   void set_spill(const std::filesystem::path& dir, size_t budget_bytes);
   size_t spills() const;
-  size_t spilled_bytes() const;       // written so far
-  size_t peak_memory_bytes() const;   // memory_bytes() at its largest (before a spill)
+  size_t spilled_bytes() const;  // written so far
   // take_cloud as a ChunkedCloud: in memory when nothing was spilled (the same cloud), else the
   // spilled records merged voxel by voxel into a cloud on disk in dir (the same voxels and
   // attributes up to the float rounding of the sums; in the order of first insertion within each
